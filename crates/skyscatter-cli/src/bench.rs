@@ -1,0 +1,86 @@
+//! `skyscatter bench`: ray-marcher throughput on 1 and 2 threads, and LUT build times.
+
+use crate::cli::BenchArgs;
+use skyscatter::multiple_scattering::{build_ground_irradiance, build_multiple_scattering_lut, build_transmittance_lut, AtmosphereTables};
+use skyscatter::render::{CameraRig, Renderer};
+use skyscatter::scene::{CameraModel, RenderPath};
+use skyscatter::{presets, Context, Error};
+use std::sync::atomic::AtomicBool;
+use std::time::Instant;
+
+fn time<T>(f: impl FnOnce() -> T) -> (T, f64) {
+    let t = Instant::now();
+    let v = f();
+    (v, t.elapsed().as_secs_f64())
+}
+
+/// Rays per second of the brute-force march over a sky (`earth`, fisheye of `rays` pixels).
+fn march_rays_per_second(ctx: &Context, rays: u32, threads: usize) -> Result<f64, Error> {
+    let mut rig = CameraRig::from_scene(&ctx.scene);
+    rig.model = CameraModel::Fisheye;
+    rig.fov = std::f64::consts::PI;
+    let side = (rays as f64).sqrt().ceil() as u32;
+    (rig.width, rig.height) = (side, side);
+    let renderer = Renderer::new(ctx, rig)?;
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| Error::Output(e.to_string()))?;
+    let cancel = AtomicBool::new(false);
+    let (r, seconds) = time(|| pool.install(|| renderer.render_rows(0, side, &cancel)));
+    r?;
+    // Only the fisheye's inscribed circle casts rays.
+    let cast = (side as f64 * side as f64) * std::f64::consts::PI / 4.0;
+    Ok(cast / seconds)
+}
+
+pub fn run(a: BenchArgs) -> Result<(), Error> {
+    let mut scene = presets::scene("earth")?;
+    scene.render.path = RenderPath::March;
+    let ctx = Context::new(scene.clone())?;
+    let atmosphere = ctx.scene.bodies[0].atmosphere.clone().expect("earth has air");
+    let albedo = ctx.scene.bodies[0].albedo;
+    let (transmittance, t_transmittance) = time(|| build_transmittance_lut(&atmosphere));
+    let tables = ctx.tables[0].clone().expect("tables");
+    let (_, t_ms) = time(|| build_multiple_scattering_lut(&atmosphere, albedo, &tables));
+    let (_, t_ground) = time(|| build_ground_irradiance(&atmosphere, &tables));
+    let (_, t_all) = time(|| AtmosphereTables::build(&atmosphere, albedo));
+    drop(transmittance);
+    let one = march_rays_per_second(&ctx, a.rays, 1)?;
+    let two = march_rays_per_second(&ctx, a.rays, 2)?;
+    let mut sky = scene.clone();
+    sky.render.path = RenderPath::SkyView;
+    sky.camera.model = CameraModel::Equirect;
+    sky.camera.width = 2048;
+    sky.camera.height = 1024;
+    let sky_ctx = Context::new(sky)?;
+    let rig = CameraRig::from_scene(&sky_ctx.scene);
+    let (renderer, t_sky_view) = time(|| Renderer::new(&sky_ctx, rig));
+    let renderer = renderer?;
+    let cancel = AtomicBool::new(false);
+    let (rows, t_equirect) = time(|| renderer.render_rows(0, 1024, &cancel));
+    rows?;
+    if a.json {
+        println!(
+            "{}",
+            serde_json::json!({
+                "march_rays_per_second_1_thread": one,
+                "march_rays_per_second_2_threads": two,
+                "transmittance_lut_ms": t_transmittance * 1e3,
+                "multiple_scattering_lut_ms": t_ms * 1e3,
+                "ground_irradiance_ms": t_ground * 1e3,
+                "all_atmosphere_tables_ms": t_all * 1e3,
+                "sky_view_lut_ms": t_sky_view * 1e3,
+                "equirect_2048x1024_from_sky_view_ms": t_equirect * 1e3,
+            })
+        );
+    } else {
+        println!("skyscatter bench (earth preset, CPU, double precision)");
+        println!("  ray march, 1 thread      {:>12.0} rays/s", one);
+        println!("  ray march, 2 threads     {:>12.0} rays/s  ({:.2}× one thread)", two, two / one);
+        println!("  transmittance LUT        {:>9.1} ms  (256×64)", t_transmittance * 1e3);
+        println!("  multiple-scattering LUT  {:>9.1} ms  (32×32, one pass)", t_ms * 1e3);
+        println!("  ground sky irradiance    {:>9.1} ms  (64, one pass)", t_ground * 1e3);
+        println!("  all atmosphere tables    {:>9.1} ms  (2 coupled passes)", t_all * 1e3);
+        println!("  sky-view LUT             {:>9.1} ms  (384×216)", t_sky_view * 1e3);
+        println!("  2048×1024 equirect       {:>9.1} ms  (from the sky-view LUT)", t_equirect * 1e3);
+    }
+    Ok(())
+}

@@ -1,0 +1,244 @@
+//! Command-line definitions and the scene loading shared by the commands.
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use skyscatter::scene::{apply_override, CameraModel, MultipleScatteringMode, RenderPath};
+use skyscatter::{presets, Error, Scene};
+use std::path::PathBuf;
+
+#[derive(Parser)]
+#[command(name = "skyscatter", version, about = "Physically based atmospheric scattering renderer")]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand)]
+pub enum Command {
+    /// Render a picture (PNG: tone-mapped sRGB; EXR: linear radiance).
+    Render(RenderArgs),
+    /// Radiance along rays read from a CSV, per unit solar irradiance (sun disc excluded).
+    Radiance(RadianceArgs),
+    /// List the embedded presets, or print one as TOML.
+    Presets(PresetsArgs),
+    /// Benchmark the ray marcher and the LUT builds.
+    Bench(BenchArgs),
+}
+
+/// Where the scene comes from, and field overrides.
+#[derive(Args, Clone)]
+pub struct SceneArgs {
+    /// An embedded preset (see `skyscatter presets`).
+    #[arg(long, conflicts_with = "scene")]
+    pub preset: Option<String>,
+    /// A scene TOML file (schema in the README).
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
+    /// Override a scene field by dotted path, e.g. `--set bodies[0].albedo=[0.1,0.1,0.1]`.
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    pub overrides: Vec<String>,
+    /// How light scattered more than once is computed.
+    #[arg(long, value_enum)]
+    pub multiple_scattering: Option<MsArg>,
+}
+
+#[derive(Copy, Clone, ValueEnum)]
+pub enum MsArg {
+    None,
+    Approx,
+    Lut,
+}
+
+impl From<MsArg> for MultipleScatteringMode {
+    fn from(m: MsArg) -> Self {
+        match m {
+            MsArg::None => Self::None,
+            MsArg::Approx => Self::Approx,
+            MsArg::Lut => Self::Lut,
+        }
+    }
+}
+
+#[derive(Copy, Clone, ValueEnum)]
+pub enum CameraArg {
+    Perspective,
+    Fisheye,
+    Equirect,
+}
+
+#[derive(Copy, Clone, ValueEnum)]
+pub enum PathArg {
+    Auto,
+    March,
+    SkyView,
+}
+
+#[derive(Args)]
+pub struct RenderArgs {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Output file: .png (tone-mapped sRGB) or .exr (linear radiance).
+    #[arg(short, long, default_value = "sky.png")]
+    pub output: PathBuf,
+    #[arg(long, value_enum)]
+    pub camera: Option<CameraArg>,
+    /// Image width in pixels (1 to 16384).
+    #[arg(long)]
+    pub width: Option<u32>,
+    /// Image height in pixels (1 to 16384).
+    #[arg(long)]
+    pub height: Option<u32>,
+    /// Field of view in degrees: horizontal for perspective, across the circle for fisheye.
+    #[arg(long)]
+    pub fov: Option<f64>,
+    /// Camera height above the surface of the scene's planet, metres.
+    #[arg(long)]
+    pub altitude: Option<f64>,
+    /// Look direction's elevation above the horizon, degrees.
+    #[arg(long, allow_hyphen_values = true)]
+    pub view_elevation: Option<f64>,
+    /// Look direction's azimuth from the sun's azimuth, degrees clockwise seen from above.
+    #[arg(long, allow_hyphen_values = true)]
+    pub view_azimuth: Option<f64>,
+    /// Sun elevation above the horizon, degrees.
+    #[arg(long, allow_hyphen_values = true)]
+    pub sun_elevation: Option<f64>,
+    /// Sun compass azimuth, degrees clockwise from north (default 180).
+    #[arg(long, allow_hyphen_values = true)]
+    pub sun_azimuth: Option<f64>,
+    /// Date and time (RFC 3339) for the sun's position; needs --latitude and --longitude.
+    #[arg(long, requires_all = ["latitude", "longitude"], conflicts_with_all = ["sun_elevation", "sun_azimuth"])]
+    pub time: Option<String>,
+    #[arg(long, allow_hyphen_values = true, requires = "time")]
+    pub latitude: Option<f64>,
+    #[arg(long, allow_hyphen_values = true, requires = "time")]
+    pub longitude: Option<f64>,
+    /// Exposure in stops, applied before tone mapping.
+    #[arg(long, allow_hyphen_values = true)]
+    pub exposure: Option<f64>,
+    /// Integrator: the sky-view LUT where it applies, or the brute-force march.
+    #[arg(long, value_enum)]
+    pub path: Option<PathArg>,
+    /// Leave out the sun disc.
+    #[arg(long)]
+    pub no_sun: bool,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Print one JSON line with width, height, seconds, rays_per_second, mode.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Args)]
+pub struct RadianceArgs {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// CSV with header ox,oy,oz,dx,dy,dz (metres, planet-centred frame); `-` reads stdin.
+    #[arg(long)]
+    pub rays: PathBuf,
+    /// Sun zenith angle in degrees: ω_sun = (sin θ, 0, cos θ).
+    #[arg(long, conflicts_with = "sun_direction", allow_hyphen_values = true)]
+    pub sun_zenith: Option<f64>,
+    /// Direction toward the sun, x,y,z.
+    #[arg(long, value_delimiter = ',', num_args = 3, allow_hyphen_values = true)]
+    pub sun_direction: Option<Vec<f64>>,
+    /// Channel wavelengths in nm, comma separated (must be the scene's).
+    #[arg(long, value_delimiter = ',')]
+    pub wavelengths: Option<Vec<f64>>,
+    /// Ground albedo used everywhere, LUTs included (default: the scene's).
+    #[arg(long)]
+    pub ground_albedo: Option<f64>,
+    /// Per-ray march steps (default: the scene's render.view_steps).
+    #[arg(long)]
+    pub steps: Option<u32>,
+    /// Light transmittance by exact march at every sample instead of the LUT.
+    #[arg(long)]
+    pub exact: bool,
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+#[derive(Args)]
+pub struct PresetsArgs {
+    /// Print this preset as TOML.
+    #[arg(long)]
+    pub show: Option<String>,
+}
+
+#[derive(Args)]
+pub struct BenchArgs {
+    /// Print one JSON object.
+    #[arg(long)]
+    pub json: bool,
+    /// Rays per measurement.
+    #[arg(long, default_value_t = 20000)]
+    pub rays: u32,
+}
+
+pub fn presets(a: PresetsArgs) -> Result<(), Error> {
+    match a.show {
+        Some(name) => print!("{}", presets::text(&name)?),
+        None => {
+            for name in presets::names() {
+                let s = presets::scene(name)?;
+                println!("{name:16} {}", s.description);
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Read the scene (preset or file), apply `--set` overrides, parse. Defaults to `default_preset`.
+pub fn load_scene(a: &SceneArgs, default_preset: &str) -> Result<Scene, Error> {
+    let (mut doc, origin) = match (&a.preset, &a.scene) {
+        (_, Some(path)) => {
+            let text = std::fs::read_to_string(path).map_err(|e| Error::Io { path: path.display().to_string(), source: e })?;
+            let origin = path.display().to_string();
+            // Parse errors carry line and column.
+            Scene::from_toml(&text, &origin)?;
+            (text.parse::<toml::Value>().expect("parsed above"), origin)
+        }
+        (Some(name), None) => (presets::document(name)?, format!("preset {name}")),
+        (None, None) => (presets::document(default_preset)?, format!("preset {default_preset}")),
+    };
+    for o in &a.overrides {
+        apply_override(&mut doc, o)?;
+    }
+    let mut scene = Scene::from_value(doc, &origin)?;
+    if let Some(m) = a.multiple_scattering {
+        scene.render.multiple_scattering = m.into();
+    }
+    Ok(scene)
+}
+
+pub fn camera_model(c: CameraArg) -> CameraModel {
+    match c {
+        CameraArg::Perspective => CameraModel::Perspective,
+        CameraArg::Fisheye => CameraModel::Fisheye,
+        CameraArg::Equirect => CameraModel::Equirect,
+    }
+}
+
+pub fn render_path(p: PathArg) -> RenderPath {
+    match p {
+        PathArg::Auto => RenderPath::Auto,
+        PathArg::March => RenderPath::March,
+        PathArg::SkyView => RenderPath::SkyView,
+    }
+}
+
+/// A progress bar on stderr for long work: hidden when stderr is not a terminal or when quiet.
+pub fn progress_bar(total: u64, quiet: bool, what: &str) -> indicatif::ProgressBar {
+    use std::io::IsTerminal;
+    if quiet || !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(total);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} {elapsed}/{duration}")
+            .expect("template")
+            .progress_chars("=> "),
+    );
+    bar.set_message(what.to_string());
+    bar
+}

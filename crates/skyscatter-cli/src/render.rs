@@ -1,0 +1,162 @@
+//! `skyscatter render`.
+
+use crate::cli::{camera_model, load_scene, progress_bar, render_path, RenderArgs};
+use crate::CANCEL;
+use skyscatter::output::{write_image, write_text, Format};
+use skyscatter::presets::DEFAULT_PRESET;
+use skyscatter::render::{CameraRig, Renderer, ToneMap};
+use skyscatter::scene::CameraModel;
+use skyscatter::solar_position::sun_elevation_azimuth;
+use skyscatter::{Context, Error, Scene};
+use std::time::Instant;
+
+/// Apply the render flags to the scene.
+pub fn apply_flags(scene: &mut Scene, a: &RenderArgs) -> Result<(), Error> {
+    if let Some(c) = a.camera {
+        scene.camera.model = camera_model(c);
+    }
+    if scene.camera.model == CameraModel::Equirect {
+        for (flag, given) in [("--view-elevation", a.view_elevation.is_some()), ("--view-azimuth", a.view_azimuth.is_some()), ("--fov", a.fov.is_some())] {
+            if given {
+                return Err(Error::invalid(flag, "given", "no view flag with --camera equirect: the panorama covers every direction"));
+            }
+        }
+        // A panorama is 2:1; a given width or height sets the other.
+        match (a.width, a.height) {
+            (Some(w), None) => (scene.camera.width, scene.camera.height) = (w, (w / 2).max(1)),
+            (None, Some(h)) => (scene.camera.width, scene.camera.height) = (h.saturating_mul(2), h),
+            (Some(w), Some(h)) => {
+                if w != 2 * h {
+                    return Err(Error::invalid("--width/--height", format!("{w}×{h}"), "a 2:1 size for an equirect panorama"));
+                }
+                (scene.camera.width, scene.camera.height) = (w, h);
+            }
+            (None, None) => {
+                if scene.camera.width != 2 * scene.camera.height {
+                    scene.camera.height = (scene.camera.width / 2).max(1);
+                }
+            }
+        }
+    } else {
+        if let Some(w) = a.width {
+            scene.camera.width = w;
+        }
+        if let Some(h) = a.height {
+            scene.camera.height = h;
+        }
+    }
+    if let Some(f) = a.fov {
+        scene.camera.fov_deg = Some(f);
+    }
+    if a.altitude.is_some() || a.view_elevation.is_some() || a.view_azimuth.is_some() {
+        // The observer's placement replaces a scene's absolute camera.
+        scene.camera.position_m = None;
+        scene.camera.look_at_m = None;
+    }
+    if let Some(h) = a.altitude {
+        scene.observer.altitude_m = h;
+    }
+    if let Some(e) = a.view_elevation {
+        scene.camera.view_elevation_deg = e;
+    }
+    if let Some(az) = a.view_azimuth {
+        scene.camera.view_azimuth_deg = az;
+    }
+    let mut sun_angles = (a.sun_elevation, a.sun_azimuth);
+    if let (Some(t), Some(lat), Some(lon)) = (&a.time, a.latitude, a.longitude) {
+        let (e, az) = sun_elevation_azimuth(t, lat, lon)?;
+        sun_angles = (Some(e), Some(az));
+    }
+    if sun_angles.0.is_some() || sun_angles.1.is_some() {
+        let sun = scene.suns.first_mut().ok_or_else(|| Error::invalid("suns", "[]", "at least one sun"))?;
+        sun.direction = None;
+        sun.position_m = None;
+        if let Some(e) = sun_angles.0 {
+            sun.elevation_deg = e;
+        }
+        if let Some(az) = sun_angles.1 {
+            sun.azimuth_deg = az;
+        }
+    }
+    if let Some(ev) = a.exposure {
+        scene.camera.exposure_ev = ev;
+    }
+    if let Some(p) = a.path {
+        scene.render.path = render_path(p);
+    }
+    if a.no_sun {
+        scene.render.sun_disc = false;
+    }
+    Ok(())
+}
+
+pub fn run(a: RenderArgs) -> Result<(), Error> {
+    let format = Format::from_path(&a.output)?;
+    let mut scene = load_scene(&a.scene, DEFAULT_PRESET)?;
+    apply_flags(&mut scene, &a)?;
+    scene.validate()?;
+    let start = Instant::now();
+    let ctx = Context::new(scene)?;
+    let rig = CameraRig::from_scene(&ctx.scene);
+    let renderer = Renderer::new(&ctx, rig)?;
+    let bar = progress_bar(rig.height as u64, a.quiet, "render");
+    let sun_irradiance = ctx.lights.first().map_or(glam::DVec3::ONE, |l| l.irradiance);
+    let tone_map = ToneMap::new(sun_irradiance, ctx.scene.camera.exposure_ev);
+    write_image(&renderer, tone_map, &a.output, "W m^-2 sr^-1 nm^-1 (per channel, at the channel wavelengths)", &CANCEL, &|rows| {
+        bar.set_position(rows)
+    })?;
+    bar.finish_and_clear();
+    if format == Format::Exr && rig.model == CameraModel::Equirect {
+        write_text(&sidecar_path(&a.output), &sidecar_json(&ctx))?;
+    }
+    let seconds = start.elapsed().as_secs_f64();
+    let rays = rig.width as f64 * rig.height as f64;
+    if a.json {
+        println!(
+            "{}",
+            serde_json::json!({
+                "width": rig.width,
+                "height": rig.height,
+                "seconds": seconds,
+                "rays_per_second": rays / seconds,
+                "mode": ctx.scene.render.multiple_scattering.to_string(),
+                "path": renderer.path_name(),
+                "output": a.output.display().to_string(),
+            })
+        );
+    } else if !a.quiet {
+        eprintln!("wrote {} ({}×{}, {}, {}) in {seconds:.2} s", a.output.display(), rig.width, rig.height, ctx.scene.render.multiple_scattering, renderer.path_name());
+    }
+    Ok(())
+}
+
+fn sidecar_path(output: &std::path::Path) -> std::path::PathBuf {
+    let mut p = output.as_os_str().to_owned();
+    p.push(".json");
+    p.into()
+}
+
+/// The sun for an engine that adds its own sun light to an equirect sky: direction in the
+/// panorama's frame (x east, y north, z up), angular radius and irradiance.
+fn sidecar_json(ctx: &Context) -> String {
+    let suns: Vec<_> = ctx
+        .lights
+        .iter()
+        .map(|l| {
+            serde_json::json!({
+                "direction": [l.direction.x, l.direction.y, l.direction.z],
+                "angular_radius_deg": l.angular_radius.to_degrees(),
+                "irradiance": [l.irradiance.x, l.irradiance.y, l.irradiance.z],
+            })
+        })
+        .collect();
+    serde_json::to_string_pretty(&serde_json::json!({
+        "frame": "x east, y north, z up; equirect centre column = north, zenith at the top",
+        "wavelengths_nm": ctx.scene.wavelengths_nm,
+        "irradiance_unit": "W m^-2 nm^-1 normal to the beam at the top of the atmosphere",
+        "radiance_unit": "W m^-2 sr^-1 nm^-1",
+        "sun_disc_in_image": ctx.scene.render.sun_disc,
+        "suns": suns,
+    }))
+    .expect("json")
+}

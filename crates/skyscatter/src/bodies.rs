@@ -1,0 +1,124 @@
+//! Several bodies: light filtered through every atmosphere on its way (writeup
+//! `filterLightThroughAtmospheres`), shadows with a penumbra, and Lambertian surfaces.
+
+use crate::atmosphere::Atmosphere;
+use crate::geometry::{closest_approach, disc_overlap_fraction, ray_sphere_segment};
+use crate::multiple_scattering::AtmosphereTables;
+use crate::scene::Body;
+use crate::transmittance::{atmosphere_light_transmittance, beer_lambert, optical_depth, planet_blocks_ray, LIGHT_PATH_SEGMENTS};
+use crate::units::{Angle, Direction, Position, Spectrum};
+
+/// Tangent altitudes (m) below which an unblocked sun ray is handed to the exact function when
+/// refraction is on: there the bent-ray estimate can exceed the straight one (see
+/// `atmosphere_light_transmittance`). Three Earth scale heights.
+const REFRACTION_BAND: f64 = 24_000.0;
+
+/// Transmittance of one body (its solid sphere and its atmosphere) for light travelling from the
+/// sun (direction `omega_s`, angular radius `alpha_s`) to `x` (scene frame).
+///
+/// A body without an atmosphere blocks the fraction of the sun's disc its own disc covers
+/// (penumbra by disc overlap). A body with one applies Algorithm 1 to the sun's centre; without
+/// refraction its partial shadow is the covered fraction of the disc times the straight-path
+/// transmittance of the visible part (the centre ray, or the ray grazing the limb once the
+/// centre is hidden), so the shadow edge is soft, not a step.
+///
+/// `tables` accelerates the common case (inside the shell, unblocked, away from the refraction
+/// band) with the transmittance LUT; `None` marches every path exactly.
+pub fn body_light_transmittance(
+    body: &Body,
+    tables: Option<&AtmosphereTables>,
+    x: Position,
+    omega_s: Direction,
+    alpha_s: Angle,
+) -> Spectrum {
+    let rel = x - body.centre_m;
+    let d = rel.length();
+    let Some(atmosphere) = &body.atmosphere else {
+        return Spectrum::splat(1.0 - blocked_fraction(body.radius_m, rel, d, omega_s, alpha_s));
+    };
+    if ray_sphere_segment(rel, omega_s, Position::ZERO, atmosphere.top_radius).is_none() {
+        return Spectrum::ONE;
+    }
+    if let Some(t) = tables {
+        if d <= atmosphere.top_radius && !planet_blocks_ray(atmosphere.bottom_radius, rel, omega_s) {
+            let (t_ca, b) = closest_approach(rel, omega_s, Position::ZERO);
+            let in_band = atmosphere.refraction.is_some() && t_ca > 0.0 && b < atmosphere.bottom_radius + REFRACTION_BAND;
+            if !in_band {
+                return t.transmittance_to_top(d, rel.dot(omega_s) / d);
+            }
+        }
+    }
+    if atmosphere.refraction.is_some() {
+        return atmosphere_light_transmittance(atmosphere, rel, omega_s, alpha_s);
+    }
+    let f = blocked_fraction(atmosphere.bottom_radius, rel, d, omega_s, alpha_s);
+    if f <= 0.0 {
+        return atmosphere_light_transmittance(atmosphere, rel, omega_s, alpha_s);
+    }
+    if f >= 1.0 {
+        return Spectrum::ZERO;
+    }
+    let visible_ray = if planet_blocks_ray(atmosphere.bottom_radius, rel, omega_s) {
+        limb_direction(rel, omega_s, atmosphere.bottom_radius)
+    } else {
+        omega_s
+    };
+    straight_transmittance(atmosphere, rel, visible_ray) * (1.0 - f)
+}
+
+/// e^(−τ) along a straight ray from `rel` to the top of the shell (no blocking test).
+fn straight_transmittance(atmosphere: &Atmosphere, rel: Position, omega: Direction) -> Spectrum {
+    match ray_sphere_segment(rel, omega, Position::ZERO, atmosphere.top_radius) {
+        Some((t0, t1)) => beer_lambert(optical_depth(atmosphere, rel, omega, t0, t1, LIGHT_PATH_SEGMENTS)),
+        None => Spectrum::ONE,
+    }
+}
+
+/// The fraction of the sun's disc hidden by a sphere of `radius` at distance `d` (`rel` from its
+/// centre to the observer).
+fn blocked_fraction(radius: f64, rel: Position, d: f64, omega_s: Direction, alpha_s: Angle) -> f64 {
+    if d <= radius {
+        return 1.0;
+    }
+    let to_centre = -rel / d;
+    let alpha_b = (radius / d).asin();
+    let theta = to_centre.dot(omega_s).clamp(-1.0, 1.0).acos();
+    disc_overlap_fraction(alpha_s, alpha_b, theta)
+}
+
+/// The direction from `rel` that grazes the sphere of `radius`, in the plane of `omega` and the
+/// centre, on `omega`'s side.
+fn limb_direction(rel: Position, omega: Direction, radius: f64) -> Direction {
+    let d = rel.length();
+    let u = -rel / d;
+    let v = (omega - u * omega.dot(u)).normalize_or_zero();
+    let sin_a = (radius / d).min(1.0);
+    (u * (1.0 - sin_a * sin_a).sqrt() + v * sin_a).normalize()
+}
+
+/// The writeup's `filterLightThroughAtmospheres`: the sunlight reaching `x` (scene frame), as a
+/// fraction of that at the top of every atmosphere, after crossing all bodies on its way. Optical
+/// depths add, so the transmittances multiply; a body that blocks the straight path contributes
+/// its refracted-light approximation or its penumbra. `skip` leaves one body out (the multiple-
+/// scattering term accounts for its own planet's shadow separately).
+pub fn filter_light_through_atmospheres(
+    bodies: &[Body],
+    tables: &[Option<AtmosphereTables>],
+    x: Position,
+    omega_s: Direction,
+    sun_angular_radius: Angle,
+    skip: Option<usize>,
+) -> Spectrum {
+    let mut t = Spectrum::ONE;
+    for (i, body) in bodies.iter().enumerate() {
+        if Some(i) == skip {
+            continue;
+        }
+        let table = tables.get(i).and_then(|t| t.as_ref());
+        t *= body_light_transmittance(body, table, x, omega_s, sun_angular_radius);
+        if t == Spectrum::ZERO {
+            break;
+        }
+    }
+    t
+}

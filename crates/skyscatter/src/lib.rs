@@ -1,0 +1,27 @@
+//! skyscatter: physically based atmospheric scattering.
+//!
+//! The physics of the design writeup ("Implementation of Atmospheric Scattering"), one module per
+//! physical concept, and a double-precision CPU reference renderer that the GPU renderer is tested
+//! against. See `ARCHITECTURE.md` for the data flow from a scene file to pixels.
+
+pub mod atmosphere;
+pub mod bodies;
+pub mod density;
+pub mod error;
+pub mod geometry;
+pub mod lut;
+pub mod multiple_scattering;
+pub mod output;
+pub mod phase;
+pub mod presets;
+pub mod refraction;
+pub mod render;
+pub mod scattering;
+pub mod scene;
+pub mod solar_position;
+pub mod transmittance;
+pub mod units;
+
+pub use error::{Error, Result};
+pub use scattering::Context;
+pub use scene::Scene;

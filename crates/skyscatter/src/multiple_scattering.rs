@@ -1,0 +1,327 @@
+//! Multiple scattering: the writeup's heuristic (Algorithm 3, `getApproximateMultipleScattering`)
+//! and the physically based LUT of Hillaire 2020 (§5.5), extended so the ground is lit by the
+//! sky's diffuse light as well as the direct sun.
+//!
+//! Hillaire's method. Assume the light scattered two or more times arrives isotropically and
+//! that the neighbourhood of a point sees the same sun zenith cosine μ_s. Then at (r, μ_s)
+//!
+//! ```text
+//!   L_2nd  = ∫_4π L'(x, −ω) p_u dω,   L'(x,v) = ∫ T(x, x−tv) σ_s S p_u dt + T(x, g) (a/π) E_g
+//!   f_ms   = ∫_4π ∫ T(x, x−tv) σ_s p_u dt dω                                   (transfer factor)
+//!   Ψ_ms   = L_2nd · (1 + f_ms + f_ms² + …) = L_2nd / (1 − f_ms),
+//! ```
+//!
+//! with p_u = 1/4π, S the sunlight reaching the scattering point and E_g the irradiance of the
+//! ground point g the ray hits. The in-scattered radiance of all higher orders at a point is then
+//! σ_s Ψ_ms E_sun. As published, E_g = T_sun μ_g E_sun (direct only), which leaves a planet seen
+//! from space 8–19 % dark against an exact solver over a bright ground; here E_g also includes
+//! the sky's own diffuse irradiance E_sky(μ_g), found by a fixed-point iteration (two passes
+//! converge to < 1e-4 because a · E_sky/E ≲ 0.1).
+
+use crate::atmosphere::{ApproximateMultipleScattering, Atmosphere};
+use crate::density::normalised_height;
+use crate::geometry::ray_sphere_intersections;
+use crate::lut::{
+    multiple_scattering_uv_from_r_mu_s, r_mu_from_transmittance_uv, r_mu_s_from_multiple_scattering_uv, ray_intersects_ground,
+    transmittance_uv_from_r_mu, Table2, GROUND_IRRADIANCE_SIZE, MULTIPLE_SCATTERING_LUT_SIZE, TRANSMITTANCE_LUT_HEIGHT,
+    TRANSMITTANCE_LUT_WIDTH,
+};
+use crate::transmittance::{beer_lambert, optical_depth, LIGHT_PATH_SEGMENTS};
+use crate::units::{Direction, Length, Number, Position, Spectrum, PI};
+
+/// Directions over the sphere in the MS LUT integral: 16 zenith bands (uniform in μ, so each
+/// has equal solid angle) × 16 azimuths. Hillaire uses 64; 256 is converged to < 0.1 %.
+pub const MS_SPHERE_MU_SAMPLES: usize = 16;
+pub const MS_SPHERE_PHI_SAMPLES: usize = 16;
+/// Steps per ray in the LUT integrals. Hillaire's 20 steps with sample offset 0.3 over-weight the
+/// dense lowest layers (its MS term near the ground comes out ~10 % high); 64 midpoint steps
+/// crowded toward the densest point converge to < 0.2 %.
+pub const MS_MARCH_STEPS: usize = 64;
+/// Hemisphere samples for the ground's sky irradiance (zenith bands × azimuths over [0, π]).
+pub const GROUND_IRRADIANCE_MU_SAMPLES: usize = 16;
+pub const GROUND_IRRADIANCE_PHI_SAMPLES: usize = 12;
+/// Fixed-point passes coupling the MS LUT and the ground's sky irradiance.
+pub const GROUND_IRRADIANCE_PASSES: usize = 2;
+
+/// Isotropic phase function p_u = 1/(4π). units: sr⁻¹.
+const P_U: f64 = 1.0 / (4.0 * PI);
+
+/// The writeup's `getApproximateMultipleScattering` (Algorithm 3): a soft ambient glow added to
+/// the in-scattering at one march step, per unit sun irradiance. units: m⁻¹ sr⁻¹.
+///
+/// 1–4. No glow where the step's scattering coefficient `sigma_s` is too low to scatter.
+/// 5–8. No glow where too little sunlight reaches the step (`light_transmittance`).
+/// 9.   A height weight (1 − h)^p, h normalised, favouring the lower atmosphere.
+/// 10–12. gain · σ_s · p_u · weight · (the transmitted sunlight, tinted toward its colour).
+pub fn approximate_multiple_scattering(
+    params: &ApproximateMultipleScattering,
+    atmosphere: &Atmosphere,
+    altitude: Length,
+    sigma_s: Spectrum,
+    light_transmittance: Spectrum,
+) -> Spectrum {
+    let density = sigma_s.element_sum() / 3.0;
+    if density < params.min_scattering {
+        return Spectrum::ZERO;
+    }
+    let light = light_transmittance.element_sum() / 3.0;
+    if light < params.min_light_transmittance {
+        return Spectrum::ZERO;
+    }
+    let h = normalised_height(altitude, atmosphere.thickness());
+    let height_weight = (1.0 - h).powf(params.height_exponent);
+    let tinted = Spectrum::splat(light).lerp(light_transmittance, params.light_tint);
+    sigma_s * tinted * (params.gain * P_U * height_weight)
+}
+
+/// Precomputed tables of one atmosphere: transmittance to the top, Ψ_ms and the ground's sky
+/// irradiance, all per unit sun irradiance.
+#[derive(Clone, Debug)]
+pub struct AtmosphereTables {
+    pub bottom_radius: Length,
+    pub top_radius: Length,
+    /// T(r, μ) to the top boundary, for rays that miss the ground.
+    pub transmittance: Table2,
+    /// Ψ_ms(r, μ_s). units: sr⁻¹ (radiance per unit irradiance, per unit σ_s path).
+    pub multiple_scattering: Table2,
+    /// E_sky(μ_s)/E_sun on the ground, μ_s from −1 to 1 at texel centres.
+    pub ground_irradiance: Vec<Spectrum>,
+}
+
+impl AtmosphereTables {
+    /// Build all tables for `atmosphere` over a ground of `albedo`.
+    pub fn build(atmosphere: &Atmosphere, albedo: Spectrum) -> Self {
+        let transmittance = build_transmittance_lut(atmosphere);
+        let mut tables = Self {
+            bottom_radius: atmosphere.bottom_radius,
+            top_radius: atmosphere.top_radius,
+            transmittance,
+            multiple_scattering: Table2::new(MULTIPLE_SCATTERING_LUT_SIZE, MULTIPLE_SCATTERING_LUT_SIZE),
+            ground_irradiance: vec![Spectrum::ZERO; GROUND_IRRADIANCE_SIZE],
+        };
+        for _ in 0..GROUND_IRRADIANCE_PASSES {
+            tables.multiple_scattering = build_multiple_scattering_lut(atmosphere, albedo, &tables);
+            tables.ground_irradiance = build_ground_irradiance(atmosphere, &tables);
+        }
+        tables
+    }
+
+    /// Transmittance LUT lookup; 0 for rays that hit the ground. `r` is clamped into the shell.
+    #[inline]
+    pub fn transmittance_to_top(&self, r: Length, mu: Number) -> Spectrum {
+        let r = r.clamp(self.bottom_radius, self.top_radius);
+        if ray_intersects_ground(self.bottom_radius, r, mu) {
+            return Spectrum::ZERO;
+        }
+        let (u, v) = transmittance_uv_from_r_mu(self.bottom_radius, self.top_radius, r, mu);
+        self.transmittance.sample(u, v)
+    }
+
+    /// Ψ_ms lookup. units: sr⁻¹.
+    #[inline]
+    pub fn multiple_scattering(&self, r: Length, mu_s: Number) -> Spectrum {
+        let (u, v) = multiple_scattering_uv_from_r_mu_s(self.bottom_radius, self.top_radius, r, mu_s);
+        self.multiple_scattering.sample(u, v)
+    }
+
+    /// E_sky(μ_s)/E_sun on the ground, linearly interpolated.
+    #[inline]
+    pub fn ground_sky_irradiance(&self, mu_s: Number) -> Spectrum {
+        let n = self.ground_irradiance.len();
+        let x = ((0.5 + 0.5 * mu_s) * n as f64 - 0.5).clamp(0.0, (n - 1) as f64);
+        let i = x.floor() as usize;
+        let j = (i + 1).min(n - 1);
+        let f = x - i as f64;
+        self.ground_irradiance[i] * (1.0 - f) + self.ground_irradiance[j] * f
+    }
+}
+
+/// Transmittance LUT: exact optical depth to the top at each texel's (r, μ).
+pub fn build_transmittance_lut(atmosphere: &Atmosphere) -> Table2 {
+    let (rb, rt) = (atmosphere.bottom_radius, atmosphere.top_radius);
+    Table2::from_fn(TRANSMITTANCE_LUT_WIDTH, TRANSMITTANCE_LUT_HEIGHT, |u, v| {
+        let (r, mu) = r_mu_from_transmittance_uv(rb, rt, u, v);
+        let x = Position::new(0.0, 0.0, r);
+        let omega = Direction::new((1.0 - mu * mu).max(0.0).sqrt(), 0.0, mu);
+        let Some((_, t1)) = ray_sphere_intersections(x, omega, Position::ZERO, rt) else {
+            return Spectrum::ONE;
+        };
+        beer_lambert(optical_depth(atmosphere, x, omega, 0.0, t1.max(0.0), LIGHT_PATH_SEGMENTS))
+    })
+}
+
+/// Midpoints and lengths of `n` steps over [0, t_max] along a ray from radius-vector `x`, crowded
+/// quadratically toward the line's lowest point (clamped to the segment), like `optical_depth`.
+pub fn march_steps(x: Position, omega: Direction, t_max: Length, n: usize, mut f: impl FnMut(Length, Length)) {
+    let t_ca = (-x.dot(omega)).clamp(0.0, t_max);
+    let n_before = ((n as f64 * t_ca / t_max).round() as usize).min(n);
+    let n_after = n - n_before;
+    // Steps before the lowest point, walked forward, narrowing toward it.
+    for i in (0..n_before).rev() {
+        let u0 = i as f64 / n_before as f64;
+        let u1 = (i + 1) as f64 / n_before as f64;
+        let (s0, s1) = (t_ca - t_ca * u1 * u1, t_ca - t_ca * u0 * u0);
+        f(0.5 * (s0 + s1), s1 - s0);
+    }
+    let rest = t_max - t_ca;
+    for i in 0..n_after {
+        let u0 = i as f64 / n_after as f64;
+        let u1 = (i + 1) as f64 / n_after as f64;
+        let (s0, s1) = (t_ca + rest * u0 * u0, t_ca + rest * u1 * u1);
+        f(0.5 * (s0 + s1), s1 - s0);
+    }
+}
+
+/// Energy-conserving integral over one step of constant coefficients (Hillaire 2020 §5.6.3):
+/// ∫₀^Δ e^(−σ_t s) S ds = S (1 − e^(−σ_t Δ)) / σ_t, with its limit S Δ as σ_t → 0.
+#[inline]
+pub fn integrate_step(source: Spectrum, sigma_t: Spectrum, step_transmittance: Spectrum, dt: Length) -> Spectrum {
+    let f = |s: f64, st: f64, tr: f64| if st > 1e-12 { s * (1.0 - tr) / st } else { s * dt };
+    Spectrum::new(
+        f(source.x, sigma_t.x, step_transmittance.x),
+        f(source.y, sigma_t.y, step_transmittance.y),
+        f(source.z, sigma_t.z, step_transmittance.z),
+    )
+}
+
+/// Shared by the MS and ground-irradiance integrals: march a ray of the planet-only model
+/// (sun at zenith cosine along `omega_s`) and return (scattered radiance, ∫ σ_s T dt, T to the
+/// end, ground point or None). `psi` adds σ_s Ψ_ms where given.
+fn march_planet_ray(
+    atmosphere: &Atmosphere,
+    tables: &AtmosphereTables,
+    x: Position,
+    omega: Direction,
+    omega_s: Direction,
+    phase: Option<&[Spectrum]>,
+    with_psi: bool,
+) -> (Spectrum, Spectrum, Spectrum, Option<Position>) {
+    let (rb, rt) = (atmosphere.bottom_radius, atmosphere.top_radius);
+    let r = x.length();
+    let mu = x.dot(omega) / r;
+    let hits_ground = ray_intersects_ground(rb, r, mu);
+    let t_max = if hits_ground {
+        crate::lut::distance_to_bottom_atmosphere_boundary(rb, r, mu)
+    } else {
+        crate::lut::distance_to_top_atmosphere_boundary(rt, r, mu)
+    };
+    let mut radiance = Spectrum::ZERO;
+    let mut transfer = Spectrum::ZERO;
+    let mut throughput = Spectrum::ONE;
+    let isotropic = vec![Spectrum::splat(P_U); atmosphere.constituents.len()];
+    let phase = phase.unwrap_or(&isotropic);
+    march_steps(x, omega, t_max, MS_MARCH_STEPS, |t, dt| {
+        let p = x + omega * t;
+        let r_p = p.length();
+        let medium = atmosphere.sample(r_p - rb, phase);
+        let mu_s = p.dot(omega_s) / r_p;
+        let sun = tables.transmittance_to_top(r_p, mu_s);
+        let mut source = medium.sigma_s_phase * sun;
+        if with_psi {
+            source += medium.sigma_s * tables.multiple_scattering(r_p, mu_s);
+        }
+        let step = beer_lambert(medium.sigma_t * dt);
+        radiance += throughput * integrate_step(source, medium.sigma_t, step, dt);
+        transfer += throughput * integrate_step(medium.sigma_s, medium.sigma_t, step, dt);
+        throughput *= step;
+    });
+    (radiance, transfer, throughput, hits_ground.then(|| x + omega * t_max))
+}
+
+/// Ψ_ms over (r, μ_s), with the ground lit by the sun and by `tables.ground_irradiance`.
+pub fn build_multiple_scattering_lut(atmosphere: &Atmosphere, albedo: Spectrum, tables: &AtmosphereTables) -> Table2 {
+    let (rb, rt) = (atmosphere.bottom_radius, atmosphere.top_radius);
+    let n = MULTIPLE_SCATTERING_LUT_SIZE;
+    Table2::from_fn(n, n, |u, v| {
+        let (r, mu_s) = r_mu_s_from_multiple_scattering_uv(rb, rt, u, v);
+        // Keep the sample point a hair inside the shell so rays toward the top have length > 0.
+        let x = Position::new(0.0, 0.0, r.clamp(rb + 1.0, rt - 1.0));
+        let omega_s = Direction::new((1.0 - mu_s * mu_s).max(0.0).sqrt(), 0.0, mu_s);
+        let d_omega = 4.0 * PI / (MS_SPHERE_MU_SAMPLES * MS_SPHERE_PHI_SAMPLES) as f64;
+        let mut l_2nd = Spectrum::ZERO;
+        let mut f_ms = Spectrum::ZERO;
+        for i in 0..MS_SPHERE_MU_SAMPLES {
+            let mu = 1.0 - 2.0 * (i as f64 + 0.5) / MS_SPHERE_MU_SAMPLES as f64;
+            let sin_theta = (1.0 - mu * mu).sqrt();
+            for j in 0..MS_SPHERE_PHI_SAMPLES {
+                let phi = 2.0 * PI * (j as f64 + 0.5) / MS_SPHERE_PHI_SAMPLES as f64;
+                let omega = Direction::new(sin_theta * phi.cos(), sin_theta * phi.sin(), mu);
+                let (mut l, transfer, throughput, ground) = march_planet_ray(atmosphere, tables, x, omega, omega_s, None, false);
+                if let Some(g) = ground {
+                    let mu_g = g.dot(omega_s) / g.length();
+                    let direct = tables.transmittance_to_top(rb, mu_g) * mu_g.max(0.0);
+                    let e_ground = direct + tables.ground_sky_irradiance(mu_g);
+                    l += throughput * e_ground * albedo / PI;
+                }
+                l_2nd += l * (P_U * d_omega);
+                f_ms += transfer * (P_U * d_omega);
+            }
+        }
+        let series = |f: f64| 1.0 / (1.0 - f.min(0.999));
+        l_2nd * Spectrum::new(series(f_ms.x), series(f_ms.y), series(f_ms.z))
+    })
+}
+
+/// E_sky(μ_s)/E_sun at the ground: ∫ L_sky cos θ dω over the upper hemisphere, with single
+/// scattering (true phase functions) plus σ_s Ψ_ms.
+pub fn build_ground_irradiance(atmosphere: &Atmosphere, tables: &AtmosphereTables) -> Vec<Spectrum> {
+    use rayon::prelude::*;
+    let rb = atmosphere.bottom_radius;
+    let x = Position::new(0.0, 0.0, rb + 1.0);
+    (0..GROUND_IRRADIANCE_SIZE)
+        .into_par_iter()
+        .map(|k| {
+            let mu_s = 2.0 * (k as f64 + 0.5) / GROUND_IRRADIANCE_SIZE as f64 - 1.0;
+            let omega_s = Direction::new((1.0 - mu_s * mu_s).max(0.0).sqrt(), 0.0, mu_s);
+            let mut e = Spectrum::ZERO;
+            // Uniform in μ over (0, 1]: dω = dμ dφ; the azimuth half-range [0, π] is doubled by
+            // the solar-plane symmetry.
+            let d_mu = 1.0 / GROUND_IRRADIANCE_MU_SAMPLES as f64;
+            let d_phi = PI / GROUND_IRRADIANCE_PHI_SAMPLES as f64;
+            for i in 0..GROUND_IRRADIANCE_MU_SAMPLES {
+                let mu = (i as f64 + 0.5) * d_mu;
+                let sin_theta = (1.0 - mu * mu).sqrt();
+                for j in 0..GROUND_IRRADIANCE_PHI_SAMPLES {
+                    let phi = (j as f64 + 0.5) * d_phi;
+                    let omega = Direction::new(sin_theta * phi.cos(), sin_theta * phi.sin(), mu);
+                    let phase = atmosphere.phase_values(omega.dot(omega_s));
+                    let (l, _, _, _) = march_planet_ray(atmosphere, tables, x, omega, omega_s, Some(&phase), true);
+                    e += l * (mu * d_mu * d_phi * 2.0);
+                }
+            }
+            e
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn march_steps_cover_the_segment_exactly() {
+        for (x, omega) in [
+            (Position::new(0.0, 0.0, 6.4e6), Direction::Z),
+            (Position::new(0.0, 0.0, 6.4e6), Direction::X),
+            (Position::new(0.0, -1e6, 6.37e6), Direction::Y),
+        ] {
+            let mut total = 0.0;
+            let mut last_end = 0.0;
+            march_steps(x, omega, 2e6, 37, |t, dt| {
+                assert!((t - dt / 2.0 - last_end).abs() < 1e-6, "gap before step at {t}");
+                last_end = t + dt / 2.0;
+                total += dt;
+            });
+            assert!((total - 2e6).abs() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn integrate_step_is_exact_for_constant_coefficients() {
+        let sigma_t = Spectrum::new(1e-5, 2e-5, 0.0);
+        let dt = 1e4;
+        let s = integrate_step(Spectrum::ONE, sigma_t, beer_lambert(sigma_t * dt), dt);
+        assert!((s.x - (1.0 - (-0.1f64).exp()) / 1e-5).abs() < 1e-6);
+        assert_eq!(s.z, dt);
+    }
+}

@@ -1,0 +1,134 @@
+//! Phase functions (writeup §2.1–2.2), normalised so that ∫ P dΩ = 1 over the sphere.
+//!
+//! Arguments are `nu = cos θ`, the cosine of the angle between the view ray direction ω_view
+//! (from the camera into the scene) and the direction toward the light ω_sun, so forward
+//! scattering (the Mie aureole round the sun) is at `nu = 1`.
+
+use crate::units::{Number, Spectrum, PI};
+use serde::{Deserialize, Serialize};
+
+/// Rayleigh phase function, writeup §2.1: P_R(θ) = 3/(16π) (1 + cos²θ). units: sr⁻¹.
+pub fn rayleigh_phase(nu: Number) -> Number {
+    3.0 / (16.0 * PI) * (1.0 + nu * nu)
+}
+
+/// Henyey–Greenstein phase function, writeup §2.2:
+/// P_HG(θ) = (1 − g²) / (4π (1 + g² − 2g cos θ)^{3/2}). units: sr⁻¹. domain: g ∈ (−1, 1).
+pub fn henyey_greenstein_phase(g: Number, nu: Number) -> Number {
+    let denom = 1.0 + g * g - 2.0 * g * nu;
+    (1.0 - g * g) / (4.0 * PI * denom * denom.sqrt())
+}
+
+/// Cornette–Shanks phase function (Cornette & Shanks 1992, eq. 8), a Henyey–Greenstein variant
+/// whose 1 + cos²θ factor gives it a Rayleigh-like limit at g = 0; Bruneton 2008 uses it for
+/// aerosols. units: sr⁻¹. domain: g ∈ (−1, 1).
+pub fn cornette_shanks_phase(g: Number, nu: Number) -> Number {
+    let k = 3.0 / (8.0 * PI) * (1.0 - g * g) / (2.0 + g * g);
+    let denom = 1.0 + g * g - 2.0 * g * nu;
+    k * (1.0 + nu * nu) / (denom * denom.sqrt())
+}
+
+/// The phase function of one constituent.
+///
+/// `g` is per channel so that a dust whose forward peak narrows with wavelength (Mars' blue
+/// sunset halo) can be modelled; Earth presets use the same `g` in every channel.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum PhaseFunction {
+    /// 1/(4π).
+    Isotropic,
+    /// (3/16π)(1 + cos²θ).
+    Rayleigh,
+    /// Henyey–Greenstein. domain: each g ∈ (−1, 1).
+    HenyeyGreenstein { g: Spectrum },
+    /// Cornette–Shanks. domain: each g ∈ (−1, 1).
+    CornetteShanks { g: Spectrum },
+}
+
+impl PhaseFunction {
+    /// The phase function value per channel at `nu = cos θ`. units: sr⁻¹.
+    pub fn evaluate(&self, nu: Number) -> Spectrum {
+        match self {
+            PhaseFunction::Isotropic => Spectrum::splat(1.0 / (4.0 * PI)),
+            PhaseFunction::Rayleigh => Spectrum::splat(rayleigh_phase(nu)),
+            PhaseFunction::HenyeyGreenstein { g } => Spectrum::new(
+                henyey_greenstein_phase(g.x, nu),
+                henyey_greenstein_phase(g.y, nu),
+                henyey_greenstein_phase(g.z, nu),
+            ),
+            PhaseFunction::CornetteShanks { g } => Spectrum::new(
+                cornette_shanks_phase(g.x, nu),
+                cornette_shanks_phase(g.y, nu),
+                cornette_shanks_phase(g.z, nu),
+            ),
+        }
+    }
+
+    /// The asymmetry parameters, if any, for validation.
+    pub fn asymmetry(&self) -> Option<Spectrum> {
+        match self {
+            PhaseFunction::HenyeyGreenstein { g } | PhaseFunction::CornetteShanks { g } => Some(*g),
+            _ => None,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// ∫_{-1}^{1} f(μ) dμ by composite Simpson with n (even) panels.
+    fn simpson(f: impl Fn(f64) -> f64, n: usize) -> f64 {
+        let h = 2.0 / n as f64;
+        let mut s = f(-1.0) + f(1.0);
+        for i in 1..n {
+            let x = -1.0 + i as f64 * h;
+            s += if i % 2 == 1 { 4.0 } else { 2.0 } * f(x);
+        }
+        s * h / 3.0
+    }
+
+    #[test]
+    fn rayleigh_integrates_to_one() {
+        // Polynomial of degree 2: Simpson is exact; 1e-12 is round-off.
+        let total = 2.0 * PI * simpson(rayleigh_phase, 2);
+        assert!((total - 1.0).abs() < 1e-12, "{total}");
+    }
+
+    #[test]
+    fn henyey_greenstein_integrates_to_one_and_has_mean_cosine_g() {
+        for i in -9..=9 {
+            let g = i as f64 / 10.0;
+            // At |g| = 0.9 the peak is (1+g)/(1−g)³·… sharp; 200 000 Simpson panels give
+            // ~1e-9 relative error, so 1e-7 leaves margin while catching any normalisation slip.
+            let n = 200_000;
+            let total = 2.0 * PI * simpson(|mu| henyey_greenstein_phase(g, mu), n);
+            let mean = 2.0 * PI * simpson(|mu| mu * henyey_greenstein_phase(g, mu), n);
+            assert!((total - 1.0).abs() < 1e-7, "g={g} ∫P={total}");
+            assert!((mean - g).abs() < 1e-7, "g={g} <cos>={mean}");
+        }
+    }
+
+    #[test]
+    fn henyey_greenstein_at_g0_is_isotropic() {
+        for mu in [-1.0, -0.3, 0.0, 0.7, 1.0] {
+            assert!((henyey_greenstein_phase(0.0, mu) - 1.0 / (4.0 * PI)).abs() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn cornette_shanks_integrates_to_one() {
+        for g in [-0.8, 0.0, 0.5, 0.8] {
+            let total = 2.0 * PI * simpson(|mu| cornette_shanks_phase(g, mu), 200_000);
+            assert!((total - 1.0).abs() < 1e-7, "g={g} ∫P={total}");
+        }
+        // At g = 0 it is exactly the Rayleigh function.
+        assert!((cornette_shanks_phase(0.0, 0.3) - rayleigh_phase(0.3)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn mie_peak_is_forward() {
+        // ω_view · ω_sun = 1 looks at the sun: the HG peak must be there for g > 0.
+        assert!(henyey_greenstein_phase(0.8, 1.0) > 100.0 * henyey_greenstein_phase(0.8, -1.0));
+    }
+}

@@ -1,0 +1,290 @@
+//! Pictures: cameras, the two CPU integrators (brute-force march and Hillaire's sky-view LUT),
+//! and tone mapping.
+
+use crate::geometry::{ray_sphere_first_hit, ray_sphere_segment};
+use crate::lut::{mu_cos_phi_from_sky_view_uv, ray_intersects_ground, sky_view_uv_from_mu_cos_phi, Table2, SKY_VIEW_LUT_HEIGHT, SKY_VIEW_LUT_WIDTH};
+use crate::scattering::{Context, RaySample};
+use crate::scene::{CameraModel, RenderPath, Scene};
+use crate::units::{Direction, Position, Spectrum, DEG, PI};
+use crate::Error;
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// A camera resolved into a position and an orthonormal frame (scene frame).
+#[derive(Clone, Copy, Debug)]
+pub struct CameraRig {
+    pub model: CameraModel,
+    pub width: u32,
+    pub height: u32,
+    pub position: Position,
+    pub forward: Direction,
+    pub right: Direction,
+    pub up: Direction,
+    /// units: rad.
+    pub fov: f64,
+}
+
+impl CameraRig {
+    pub fn from_scene(scene: &Scene) -> Self {
+        let c = &scene.camera;
+        let default_fov = if c.model == CameraModel::Fisheye { 180.0 } else { 60.0 };
+        let fov = c.fov_deg.unwrap_or(default_fov) * DEG;
+        let (position, forward, up_hint) = match (c.position_m, c.look_at_m) {
+            (Some(p), Some(target)) => (p, (target - p).normalize(), c.up.unwrap_or(Direction::Z)),
+            _ => {
+                // View azimuth is measured from the sun's compass azimuth.
+                let sun = scene.resolved_suns().first().map(|s| s.direction).unwrap_or(Direction::Y);
+                let sun_azimuth = sun.x.atan2(sun.y);
+                let az = sun_azimuth + c.view_azimuth_deg * DEG;
+                let forward = Scene::direction_from_elevation_azimuth(c.view_elevation_deg * DEG, az);
+                (scene.observer_position(), forward, Direction::Z)
+            }
+        };
+        let mut right = forward.cross(up_hint);
+        if right.length_squared() < 1e-12 {
+            right = forward.cross(Direction::Y);
+        }
+        let right = right.normalize();
+        let up = right.cross(forward);
+        Self { model: c.model, width: c.width, height: c.height, position, forward, right, up, fov }
+    }
+
+    /// The ray direction through pixel (i, j) sub-position (0.5, 0.5) = centre; `None` outside a
+    /// fisheye's circle.
+    pub fn ray(&self, i: u32, j: u32) -> Option<Direction> {
+        let u = (i as f64 + 0.5) / self.width as f64;
+        let v = (j as f64 + 0.5) / self.height as f64;
+        match self.model {
+            CameraModel::Perspective => {
+                let tan_half = (0.5 * self.fov).tan();
+                let x = (2.0 * u - 1.0) * tan_half;
+                let y = (1.0 - 2.0 * v) * tan_half * self.height as f64 / self.width as f64;
+                Some((self.forward + self.right * x + self.up * y).normalize())
+            }
+            CameraModel::Fisheye => {
+                let half = 0.5 * self.width.min(self.height) as f64;
+                let dx = (i as f64 + 0.5 - 0.5 * self.width as f64) / half;
+                let dy = (0.5 * self.height as f64 - (j as f64 + 0.5)) / half;
+                let rho = (dx * dx + dy * dy).sqrt();
+                if rho > 1.0 {
+                    return None;
+                }
+                let theta = rho * 0.5 * self.fov;
+                let (cp, sp) = if rho > 0.0 { (dx / rho, dy / rho) } else { (1.0, 0.0) };
+                Some(self.forward * theta.cos() + (self.right * cp + self.up * sp) * theta.sin())
+            }
+            CameraModel::Equirect => {
+                // North (+y) in the centre column, east to its right, zenith at the top.
+                let azimuth = (u - 0.5) * 2.0 * PI;
+                let elevation = 0.5 * PI - v * PI;
+                Some(Scene::direction_from_elevation_azimuth(elevation, azimuth))
+            }
+        }
+    }
+}
+
+/// Hillaire 2020 §5.3 sky-view LUT for one camera and one sun: in-scattered radiance over view
+/// directions in the camera's local frame, azimuth measured from the sun.
+pub struct SkyView {
+    table: Table2,
+    up: Direction,
+    sun_horizontal: Direction,
+    r: f64,
+    bottom_radius: f64,
+}
+
+impl SkyView {
+    /// Whether the sky-view path can draw this scene: one body with an atmosphere, the camera
+    /// inside it, one parallel-beam sun.
+    pub fn applies(ctx: &Context, rig: &CameraRig) -> bool {
+        let s = &ctx.scene;
+        s.bodies.len() == 1
+            && ctx.lights.len() == 1
+            && ctx.lights[0].position.is_none()
+            && s.bodies[0].atmosphere.as_ref().is_some_and(|a| (rig.position - s.bodies[0].centre_m).length() < a.top_radius)
+    }
+
+    pub fn build(ctx: &Context, position: Position, width: usize, height: usize) -> Self {
+        let body = &ctx.scene.bodies[0];
+        let atmosphere = body.atmosphere.as_ref().expect("sky view needs an atmosphere");
+        let rel = position - body.centre_m;
+        let r = rel.length();
+        let up = rel / r;
+        let omega_s = ctx.lights[0].direction;
+        let mut sun_horizontal = omega_s - up * omega_s.dot(up);
+        if sun_horizontal.length_squared() < 1e-18 {
+            sun_horizontal = crate::geometry::orthonormal_basis(up).0;
+        }
+        let sun_horizontal = sun_horizontal.normalize();
+        let sun_side = up.cross(sun_horizontal);
+        let rb = atmosphere.bottom_radius;
+        let table = Table2::from_fn(width, height, |u, v| {
+            let (mu, cos_phi) = mu_cos_phi_from_sky_view_uv(rb, r, u, v, (width, height));
+            let sin_phi = (1.0 - cos_phi * cos_phi).max(0.0).sqrt();
+            let sin_theta = (1.0 - mu * mu).max(0.0).sqrt();
+            let dir = (up * mu + (sun_horizontal * cos_phi + sun_side * sin_phi) * sin_theta).normalize();
+            let Some((t0, t1)) = ray_sphere_segment(rel, dir, Position::ZERO, atmosphere.top_radius) else {
+                return Spectrum::ZERO;
+            };
+            let t_end = ray_sphere_first_hit(rel, dir, Position::ZERO, rb).unwrap_or(t1);
+            ctx.in_scattering(0, position + dir * t0, dir, t_end.min(t1) - t0, &ctx.lights).0
+        });
+        Self { table, up, sun_horizontal, r, bottom_radius: rb }
+    }
+
+    /// Radiance along `dir` from the camera: the table's in-scattering, plus the ground seen
+    /// through the transmittance LUT, plus the sun disc.
+    pub fn radiance(&self, ctx: &Context, position: Position, dir: Direction) -> RaySample {
+        let mu = dir.dot(self.up);
+        let horizontal = dir - self.up * mu;
+        let h = horizontal.length();
+        let cos_phi = if h > 1e-12 { (horizontal.dot(self.sun_horizontal) / h).clamp(-1.0, 1.0) } else { 1.0 };
+        let (u, v) = sky_view_uv_from_mu_cos_phi(self.bottom_radius, self.r, mu, cos_phi, (self.table.width, self.table.height));
+        let ground = ray_intersects_ground(self.bottom_radius, self.r, mu);
+        let half = self.table.height / 2;
+        let rows = if ground { (half, self.table.height - 1) } else { (0, half - 1) };
+        let mut sample = RaySample { diffuse: self.table.sample_clamped(u, v, rows), ..Default::default() };
+        let tables = ctx.tables[0].as_ref().expect("sky view has tables");
+        if ground {
+            let body = &ctx.scene.bodies[0];
+            let t = crate::lut::distance_to_bottom_atmosphere_boundary(self.bottom_radius, self.r, mu);
+            let g = position + dir * t;
+            let n = (g - body.centre_m).normalize();
+            // T(camera → ground) = T(ground → top) / T(camera → top), both along −dir (Bruneton
+            // 2017, GetTransmittance).
+            let t_ground = tables.transmittance_to_top(self.bottom_radius, -dir.dot(n));
+            let t_camera = tables.transmittance_to_top(self.r, -mu);
+            let t_view = (t_ground / t_camera.max(Spectrum::splat(1e-30))).min(Spectrum::ONE);
+            sample.transmittance = t_view;
+            sample.diffuse += t_view * ctx.surface_radiance(0, g);
+        } else {
+            sample.transmittance = tables.transmittance_to_top(self.r, mu);
+            if ctx.scene.render.sun_disc {
+                let light = &ctx.lights[0];
+                if dir.dot(light.direction) >= light.angular_radius.cos() {
+                    sample.sun = sample.transmittance * light.disc_radiance();
+                }
+            }
+        }
+        sample
+    }
+}
+
+/// The CPU sky-view table size: twice the GPU's in each direction, so the CPU fast path stays
+/// within 0.5 % of the brute-force march (measured by `lut_path_matches_march`).
+pub const CPU_SKY_VIEW_SCALE: usize = 2;
+
+/// Renders rows of linear radiance for a scene and camera.
+pub struct Renderer<'a> {
+    pub ctx: &'a Context,
+    pub rig: CameraRig,
+    sky_view: Option<SkyView>,
+    pub include_sun: bool,
+}
+
+/// Which integrator a renderer uses, for `--json` reports.
+impl<'a> Renderer<'a> {
+    pub fn new(ctx: &'a Context, rig: CameraRig) -> Result<Self, Error> {
+        let applies = SkyView::applies(ctx, &rig);
+        let use_sky_view = match ctx.scene.render.path {
+            RenderPath::Auto => applies,
+            RenderPath::March => false,
+            RenderPath::SkyView => {
+                if !applies {
+                    return Err(Error::invalid(
+                        "render.path",
+                        "sky-view",
+                        "march or auto for this scene: the sky-view LUT needs one body, one parallel sun and the camera inside the atmosphere",
+                    ));
+                }
+                true
+            }
+        };
+        let sky_view = use_sky_view.then(|| {
+            SkyView::build(ctx, rig.position, SKY_VIEW_LUT_WIDTH * CPU_SKY_VIEW_SCALE, SKY_VIEW_LUT_HEIGHT * CPU_SKY_VIEW_SCALE)
+        });
+        Ok(Self { ctx, rig, sky_view, include_sun: ctx.scene.render.sun_disc })
+    }
+
+    pub fn path_name(&self) -> &'static str {
+        if self.sky_view.is_some() {
+            "sky-view"
+        } else {
+            "march"
+        }
+    }
+
+    /// Linear radiance (sun disc included unless turned off) of pixel (i, j).
+    pub fn pixel(&self, i: u32, j: u32) -> Spectrum {
+        let Some(dir) = self.rig.ray(i, j) else {
+            return Spectrum::ZERO;
+        };
+        let s = match &self.sky_view {
+            Some(sv) => sv.radiance(self.ctx, self.rig.position, dir),
+            None => self.ctx.radiance(self.rig.position, dir),
+        };
+        if self.include_sun {
+            s.diffuse + s.sun
+        } else {
+            s.diffuse
+        }
+    }
+
+    /// Rows [y0, y1) as RGB f32, rendered in parallel. Checks `cancel` between rows.
+    pub fn render_rows(&self, y0: u32, y1: u32, cancel: &AtomicBool) -> Result<Vec<[f32; 3]>, Error> {
+        let w = self.rig.width as usize;
+        let mut out = vec![[0f32; 3]; w * (y1 - y0) as usize];
+        out.par_chunks_mut(w).enumerate().try_for_each(|(k, row)| {
+            if cancel.load(Ordering::Relaxed) {
+                return Err(Error::Interrupted);
+            }
+            let j = y0 + k as u32;
+            for (i, px) in row.iter_mut().enumerate() {
+                let l = self.pixel(i as u32, j);
+                *px = [l.x as f32, l.y as f32, l.z as f32];
+            }
+            Ok(())
+        })?;
+        Ok(out)
+    }
+}
+
+/// Display mapping for RGB mode: white balance by the sun's colour, `exposure_ev` stops, the
+/// soft-clipping curve 1 − e^(−x) of Bruneton's demo (which keeps the sun's halo and a bright
+/// sky from clipping flat), then the sRGB transfer function.
+#[derive(Clone, Copy, Debug)]
+pub struct ToneMap {
+    pub white_point: Spectrum,
+    pub exposure: f64,
+}
+
+/// Radiance (W m⁻² sr⁻¹ nm⁻¹) to the curve's input at 0 EV: Bruneton's demo's exposure of 10 for
+/// spectral radiance, which puts a clear noon zenith near mid-grey.
+pub const EXPOSURE_AT_0_EV: f64 = 10.0;
+
+impl ToneMap {
+    pub fn new(sun_irradiance: Spectrum, exposure_ev: f64) -> Self {
+        let mean = sun_irradiance.element_sum() / 3.0;
+        let white_point = if mean > 0.0 { sun_irradiance / mean } else { Spectrum::ONE };
+        Self { white_point: white_point.max(Spectrum::splat(1e-6)), exposure: EXPOSURE_AT_0_EV * 2f64.powf(exposure_ev) }
+    }
+
+    pub fn apply(&self, l: [f32; 3]) -> [u8; 3] {
+        let mut out = [0u8; 3];
+        for c in 0..3 {
+            let x = l[c] as f64 / self.white_point[c] * self.exposure;
+            let y = 1.0 - (-x.max(0.0)).exp();
+            out[c] = (srgb_encode(y) * 255.0 + 0.5).clamp(0.0, 255.0) as u8;
+        }
+        out
+    }
+}
+
+/// The sRGB opto-electronic transfer function (IEC 61966-2-1).
+pub fn srgb_encode(linear: f64) -> f64 {
+    if linear <= 0.003_130_8 {
+        12.92 * linear
+    } else {
+        1.055 * linear.powf(1.0 / 2.4) - 0.055
+    }
+}

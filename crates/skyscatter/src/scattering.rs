@@ -1,0 +1,222 @@
+//! Single scattering by ray marching (writeup §3, "Single Scattering Model"), with the
+//! multiple-scattering source terms added at each step, over scenes of several bodies.
+//!
+//! Along a view ray the radiance gathered is
+//!
+//! ```text
+//!   L = ∫ T_view(s) · [ Σ_suns E_sun T_light(s) L_scat(s, θ) + L_ms(s) ] ds
+//!   L_scat = Σ_c β_c ρ_c(h) P_c(θ)       (β_R ρ_R P_R + β_M ρ_M P_M for the writeup's two),
+//! ```
+//!
+//! per channel, with cos θ = ω_view · ω_sun, T_view = e^(−τ) from the camera, and T_light from
+//! `filter_light_through_atmospheres`. Each step integrates its source exactly for constant
+//! coefficients (`integrate_step`), so the march conserves energy at any step count.
+
+use crate::bodies::{body_light_transmittance, filter_light_through_atmospheres};
+use crate::geometry::{ray_sphere_first_hit, ray_sphere_segment};
+use crate::multiple_scattering::{approximate_multiple_scattering, integrate_step, march_steps, AtmosphereTables};
+use crate::scene::{MultipleScatteringMode, ResolvedSun, Scene};
+use crate::transmittance::beer_lambert;
+use crate::units::{Direction, Length, Position, RadianceSpectrum, Spectrum, PI};
+use crate::Error;
+
+/// A sun as the integrator sees it: direction toward it, angular radius, irradiance.
+#[derive(Clone, Copy, Debug)]
+pub struct LightSource {
+    pub direction: Direction,
+    pub angular_radius: f64,
+    pub irradiance: Spectrum,
+    /// A sun at a finite position (None: parallel beam).
+    pub position: Option<Position>,
+}
+
+impl LightSource {
+    fn from_resolved(s: &ResolvedSun) -> Self {
+        Self { direction: s.direction, angular_radius: s.angular_radius, irradiance: s.sun.irradiance, position: s.sun.position_m }
+    }
+
+    #[inline]
+    pub fn direction_from(&self, x: Position) -> Direction {
+        self.position.map_or(self.direction, |p| (p - x).normalize())
+    }
+
+    /// Radiance of the uniform disc: E / Ω with Ω = 2π(1 − cos α). units: irradiance sr⁻¹.
+    pub fn disc_radiance(&self) -> Spectrum {
+        let omega = 2.0 * PI * (1.0 - self.angular_radius.cos());
+        if omega > 0.0 {
+            self.irradiance / omega
+        } else {
+            Spectrum::ZERO
+        }
+    }
+}
+
+/// Everything needed to answer radiance queries for a scene: the bodies, their tables, the suns.
+pub struct Context {
+    pub scene: Scene,
+    pub lights: Vec<LightSource>,
+    pub tables: Vec<Option<AtmosphereTables>>,
+}
+
+/// What a ray gathered.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RaySample {
+    /// Diffuse radiance (in-scattering and surfaces), sun discs excluded. units: irradiance sr⁻¹.
+    pub diffuse: RadianceSpectrum,
+    /// The sun discs' radiance seen along the ray, attenuated.
+    pub sun: RadianceSpectrum,
+    /// Transmittance along the ray to its end (surface or space).
+    pub transmittance: Spectrum,
+}
+
+impl Context {
+    /// Validate the scene and precompute each atmosphere's tables.
+    pub fn new(scene: Scene) -> Result<Self, Error> {
+        scene.validate()?;
+        let lights = scene.resolved_suns().iter().map(LightSource::from_resolved).collect();
+        let tables = scene.bodies.iter().map(|b| b.atmosphere.as_ref().map(|a| AtmosphereTables::build(a, b.albedo))).collect();
+        Ok(Self { scene, lights, tables })
+    }
+
+    /// Tables built elsewhere (e.g. with another ground albedo) can be swapped in.
+    pub fn with_lights(mut self, lights: Vec<LightSource>) -> Self {
+        self.lights = lights;
+        self
+    }
+
+    fn tables_for_light(&self) -> &[Option<AtmosphereTables>] {
+        if self.scene.render.exact_transmittance {
+            &[]
+        } else {
+            &self.tables
+        }
+    }
+
+    /// Radiance arriving at `origin` from direction `-dir` (i.e. seen looking along `dir`).
+    pub fn radiance(&self, origin: Position, dir: Direction) -> RaySample {
+        let bodies = &self.scene.bodies;
+        let mut hit: Option<(Length, usize)> = None;
+        for (i, b) in bodies.iter().enumerate() {
+            if let Some(t) = ray_sphere_first_hit(origin, dir, b.centre_m, b.radius_m) {
+                if hit.is_none_or(|(th, _)| t < th) {
+                    hit = Some((t, i));
+                }
+            }
+        }
+        let t_end = hit.map_or(f64::INFINITY, |h| h.0);
+        let mut segments: Vec<(Length, Length, usize)> = bodies
+            .iter()
+            .enumerate()
+            .filter_map(|(i, b)| {
+                let a = b.atmosphere.as_ref()?;
+                let (t0, t1) = ray_sphere_segment(origin, dir, b.centre_m, a.top_radius)?;
+                (t0 < t_end).then_some((t0, t1.min(t_end), i))
+            })
+            .collect();
+        segments.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut sample = RaySample { transmittance: Spectrum::ONE, ..Default::default() };
+        for (t0, t1, i) in segments {
+            let (l, t) = self.in_scattering(i, origin + dir * t0, dir, t1 - t0, &self.lights);
+            sample.diffuse += sample.transmittance * l;
+            sample.transmittance *= t;
+        }
+        match hit {
+            Some((t, i)) => sample.diffuse += sample.transmittance * self.surface_radiance(i, origin + dir * t),
+            None => {
+                if self.scene.render.sun_disc {
+                    for light in &self.lights {
+                        if dir.dot(light.direction_from(origin)) >= light.angular_radius.cos() {
+                            sample.sun += sample.transmittance * light.disc_radiance();
+                        }
+                    }
+                }
+            }
+        }
+        sample
+    }
+
+    /// March the view ray from `start` (scene frame) for `length` inside body `i`'s atmosphere:
+    /// (in-scattered radiance, transmittance).
+    pub fn in_scattering(&self, i: usize, start: Position, dir: Direction, length: Length, lights: &[LightSource]) -> (Spectrum, Spectrum) {
+        let body = &self.scene.bodies[i];
+        let atmosphere = body.atmosphere.as_ref().expect("segment of a body with an atmosphere");
+        let own_tables = self.tables[i].as_ref();
+        let light_tables = self.tables_for_light();
+        let mode = self.scene.render.multiple_scattering;
+        let single_body = self.scene.bodies.len() == 1;
+        let phases: Vec<Vec<Spectrum>> = lights.iter().map(|l| atmosphere.phase_values(dir.dot(l.direction))).collect();
+        let rel0 = start - body.centre_m;
+        let mut radiance = Spectrum::ZERO;
+        let mut throughput = Spectrum::ONE;
+        march_steps(rel0, dir, length, self.scene.render.view_steps as usize, |t, dt| {
+            let rel = rel0 + dir * t;
+            let p = body.centre_m + rel;
+            let r = rel.length();
+            let altitude = r - atmosphere.bottom_radius;
+            let mut source = Spectrum::ZERO;
+            let mut sigma_t = Spectrum::ZERO;
+            for (light, phase) in lights.iter().zip(&phases) {
+                let medium = atmosphere.sample(altitude, phase);
+                sigma_t = medium.sigma_t;
+                let omega_s = light.direction_from(p);
+                let own = body_light_transmittance(body, light_tables.get(i).and_then(|t| t.as_ref()), p, omega_s, light.angular_radius);
+                let others = if single_body {
+                    Spectrum::ONE
+                } else {
+                    filter_light_through_atmospheres(&self.scene.bodies, light_tables, p, omega_s, light.angular_radius, Some(i))
+                };
+                let t_light = own * others;
+                let mut s = medium.sigma_s_phase * t_light;
+                match mode {
+                    MultipleScatteringMode::None => {}
+                    MultipleScatteringMode::Approx => {
+                        s += approximate_multiple_scattering(&atmosphere.approximate_multiple_scattering, atmosphere, altitude, medium.sigma_s, t_light)
+                    }
+                    MultipleScatteringMode::Lut => {
+                        if let Some(tables) = own_tables {
+                            s += medium.sigma_s * tables.multiple_scattering(r, rel.dot(omega_s) / r) * others;
+                        }
+                    }
+                }
+                source += s * light.irradiance;
+            }
+            if lights.is_empty() {
+                sigma_t = atmosphere.extinction(altitude);
+            }
+            let step = beer_lambert(sigma_t * dt);
+            radiance += throughput * integrate_step(source, sigma_t, step, dt);
+            throughput *= step;
+        });
+        (radiance, throughput)
+    }
+
+    /// Lambertian radiance of body `i` at surface point `q`: (a/π) Σ E (T_light max(0, n·ω_s)
+    /// + E_sky(n·ω_s) T_others), the sky term from the body's own ground-irradiance table.
+    pub fn surface_radiance(&self, i: usize, q: Position) -> Spectrum {
+        let body = &self.scene.bodies[i];
+        let n = (q - body.centre_m).normalize();
+        // Lift the point 1 mm off the sphere so its own surface does not shadow it by round-off.
+        let q = body.centre_m + n * (body.radius_m + 1e-3);
+        let light_tables = self.tables_for_light();
+        let mut e = Spectrum::ZERO;
+        for light in &self.lights {
+            let omega_s = light.direction_from(q);
+            let cos = n.dot(omega_s);
+            let others = if self.scene.bodies.len() == 1 {
+                Spectrum::ONE
+            } else {
+                filter_light_through_atmospheres(&self.scene.bodies, light_tables, q, omega_s, light.angular_radius, Some(i))
+            };
+            let mut received = Spectrum::ZERO;
+            if cos > 0.0 {
+                let own = body_light_transmittance(body, light_tables.get(i).and_then(|t| t.as_ref()), q, omega_s, light.angular_radius);
+                received += own * cos;
+            }
+            if let Some(tables) = &self.tables[i] {
+                received += tables.ground_sky_irradiance(cos);
+            }
+            e += received * others * light.irradiance;
+        }
+        body.albedo / PI * e
+    }
+}

@@ -1,0 +1,513 @@
+//! Scenes: bodies (planets and moons, with optional atmospheres), suns, the camera and render
+//! settings, read from TOML. Units are converted here, once: the scene file speaks degrees and
+//! metres with unit suffixes in its keys; everything past `Scene::validate` is in radians and
+//! metres.
+
+use crate::atmosphere::Atmosphere;
+use crate::units::{Angle, Direction, IrradianceSpectrum, Length, Position, Spectrum, DEG};
+use crate::Error;
+use serde::{Deserialize, Serialize};
+
+/// The largest image side accepted, and the largest pixel count: 8192 × 8192 single-precision
+/// RGBA is 1 GiB in the writer's strip buffers at most, and beyond that a render takes hours.
+pub const MAX_IMAGE_SIDE: u32 = 16384;
+pub const MAX_IMAGE_PIXELS: u64 = 8192 * 8192;
+
+/// A sphere that may carry an atmosphere.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Body {
+    pub name: String,
+    /// units: m, in the scene frame.
+    #[serde(default)]
+    pub centre_m: Position,
+    /// units: m. domain: > 0.
+    pub radius_m: Length,
+    /// Lambertian surface albedo per channel. domain: [0, 1].
+    #[serde(default = "default_albedo")]
+    pub albedo: Spectrum,
+    #[serde(default)]
+    pub atmosphere: Option<Atmosphere>,
+}
+
+fn default_albedo() -> Spectrum {
+    Spectrum::splat(0.3)
+}
+
+/// A sun: a distant disc of uniform radiance.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sun {
+    /// Elevation above the observer's horizon. units: deg. domain: [−90, 90]. Used when neither
+    /// `direction` nor `position_m` is given.
+    #[serde(default = "default_sun_elevation")]
+    pub elevation_deg: f64,
+    /// Compass azimuth in the observer's frame, clockwise from north. units: deg.
+    #[serde(default = "default_sun_azimuth")]
+    pub azimuth_deg: f64,
+    /// Direction toward the sun in the scene frame (overrides elevation/azimuth).
+    #[serde(default)]
+    pub direction: Option<Direction>,
+    /// Position of a nearby star in the scene frame, m (overrides direction).
+    #[serde(default)]
+    pub position_m: Option<Position>,
+    /// Angular radius of the disc. units: deg. domain: [0, 10]. The Sun from Earth: 0.2667°.
+    #[serde(default = "default_angular_radius")]
+    pub angular_radius_deg: f64,
+    /// Spectral irradiance normal to the beam at the top of the atmosphere, per channel.
+    /// units: W m⁻² nm⁻¹. domain: ≥ 0.
+    #[serde(default = "default_irradiance")]
+    pub irradiance: IrradianceSpectrum,
+}
+
+fn default_sun_elevation() -> f64 {
+    10.0
+}
+fn default_sun_azimuth() -> f64 {
+    180.0
+}
+fn default_angular_radius() -> f64 {
+    0.2667
+}
+fn default_irradiance() -> Spectrum {
+    Spectrum::ONE
+}
+
+impl Sun {
+    /// Unit vector from `x` toward the sun, scene frame.
+    #[inline]
+    pub fn direction_from(&self, x: Position, resolved: Direction) -> Direction {
+        match self.position_m {
+            Some(p) => (p - x).normalize(),
+            None => resolved,
+        }
+    }
+}
+
+/// Camera projection.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum CameraModel {
+    /// Pinhole; `fov_deg` is horizontal.
+    #[default]
+    Perspective,
+    /// Equidistant fisheye; `fov_deg` spans the inscribed circle (default 180°).
+    Fisheye,
+    /// Equirectangular 2:1 panorama in the observer frame: zenith at the top, north in the
+    /// centre column, east to its right.
+    Equirect,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Camera {
+    #[serde(default)]
+    pub model: CameraModel,
+    #[serde(default = "default_width")]
+    pub width: u32,
+    #[serde(default = "default_height")]
+    pub height: u32,
+    /// units: deg. domain: (0, 180) for perspective, (0, 360] for fisheye.
+    #[serde(default)]
+    pub fov_deg: Option<f64>,
+    /// Look direction's elevation above the observer's horizon. units: deg.
+    #[serde(default = "default_view_elevation")]
+    pub view_elevation_deg: f64,
+    /// Look direction's azimuth measured from the sun's azimuth, clockwise seen from above:
+    /// 0 looks toward the sun. units: deg.
+    #[serde(default)]
+    pub view_azimuth_deg: f64,
+    /// An absolute position in the scene frame (overrides the observer placement). units: m.
+    #[serde(default)]
+    pub position_m: Option<Position>,
+    /// With `position_m`: the point looked at. units: m.
+    #[serde(default)]
+    pub look_at_m: Option<Position>,
+    /// With `position_m`: the image's up direction. Default +z.
+    #[serde(default)]
+    pub up: Option<Direction>,
+    /// Stops applied before tone mapping.
+    #[serde(default)]
+    pub exposure_ev: f64,
+}
+
+fn default_width() -> u32 {
+    1280
+}
+fn default_height() -> u32 {
+    720
+}
+fn default_view_elevation() -> f64 {
+    10.0
+}
+
+impl Default for Camera {
+    fn default() -> Self {
+        toml::from_str("").expect("camera defaults")
+    }
+}
+
+/// Where the sky is seen from: the observer's body and height. The observer's local frame
+/// (x east, y north, z up) has its z axis along the scene's +z through the body's centre.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Observer {
+    /// Name of the body stood on; default the first body.
+    #[serde(default)]
+    pub body: Option<String>,
+    /// Height above the body's surface. units: m. domain: ≥ 0.
+    #[serde(default = "default_altitude")]
+    pub altitude_m: Length,
+}
+
+fn default_altitude() -> f64 {
+    2.0
+}
+
+impl Default for Observer {
+    fn default() -> Self {
+        Self { body: None, altitude_m: default_altitude() }
+    }
+}
+
+/// How light scattered more than once is accounted for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum MultipleScatteringMode {
+    /// Single scattering only.
+    None,
+    /// The writeup's heuristic ambient term (`approximate_multiple_scattering`).
+    Approx,
+    /// Hillaire 2020's multiple-scattering LUT, ground lit by sun and sky.
+    #[default]
+    Lut,
+}
+
+impl std::str::FromStr for MultipleScatteringMode {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self, Error> {
+        match s {
+            "none" => Ok(Self::None),
+            "approx" => Ok(Self::Approx),
+            "lut" => Ok(Self::Lut),
+            _ => Err(Error::invalid("multiple_scattering", s, "one of none, approx, lut")),
+        }
+    }
+}
+
+impl std::fmt::Display for MultipleScatteringMode {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::None => "none",
+            Self::Approx => "approx",
+            Self::Lut => "lut",
+        })
+    }
+}
+
+/// Which integrator draws a picture.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum RenderPath {
+    /// The sky-view LUT where it applies (one planet, camera inside its atmosphere), else march.
+    #[default]
+    Auto,
+    /// Brute-force per-pixel ray march: the reference.
+    March,
+    /// Hillaire's sky-view LUT (error if it does not apply).
+    SkyView,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RenderSettings {
+    #[serde(default)]
+    pub multiple_scattering: MultipleScatteringMode,
+    #[serde(default)]
+    pub path: RenderPath,
+    /// Samples per view ray segment in an atmosphere. domain: [4, 4096].
+    #[serde(default = "default_view_steps")]
+    pub view_steps: u32,
+    /// Draw the sun discs.
+    #[serde(default = "yes")]
+    pub sun_disc: bool,
+    /// Light transmittance by exact march at every sample instead of the transmittance LUT.
+    #[serde(default)]
+    pub exact_transmittance: bool,
+}
+
+fn default_view_steps() -> u32 {
+    64
+}
+fn yes() -> bool {
+    true
+}
+
+impl Default for RenderSettings {
+    fn default() -> Self {
+        toml::from_str("").expect("render defaults")
+    }
+}
+
+/// A scene as written in its TOML file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    pub name: String,
+    #[serde(default)]
+    pub description: String,
+    /// The wavelength of each channel. units: nm. domain: [360, 830].
+    pub wavelengths_nm: [f64; 3],
+    /// How channels map to the display in RGB mode: each channel is shown as R, G, B.
+    pub bodies: Vec<Body>,
+    pub suns: Vec<Sun>,
+    #[serde(default)]
+    pub observer: Observer,
+    #[serde(default)]
+    pub camera: Camera,
+    #[serde(default)]
+    pub render: RenderSettings,
+}
+
+/// A sun with its direction resolved in the scene frame.
+#[derive(Clone, Debug)]
+pub struct ResolvedSun {
+    pub sun: Sun,
+    /// Toward the sun from the observer. (Per point for a `position_m` sun: `Sun::direction_from`.)
+    pub direction: Direction,
+    pub angular_radius: Angle,
+}
+
+impl Scene {
+    /// Parse a scene from TOML text; `origin` names the file in errors.
+    pub fn from_toml(text: &str, origin: &str) -> Result<Self, Error> {
+        let value: toml::Value = text.parse().map_err(|e: toml::de::Error| Error::Parse(format_toml_error(origin, text, &e)))?;
+        Self::from_value(value, origin)
+    }
+
+    pub fn from_value(value: toml::Value, origin: &str) -> Result<Self, Error> {
+        let mut scene: Scene = value.try_into().map_err(|e: toml::de::Error| Error::Parse(format!("{origin}: {}", e.message())))?;
+        scene.link_atmospheres();
+        Ok(scene)
+    }
+
+    /// Atmospheres learn their planet's radius from their body.
+    fn link_atmospheres(&mut self) {
+        for b in &mut self.bodies {
+            if let Some(a) = &mut b.atmosphere {
+                a.bottom_radius = b.radius_m;
+            }
+        }
+    }
+
+    /// The observer's body index.
+    pub fn observer_body(&self) -> Result<usize, Error> {
+        match &self.observer.body {
+            None => Ok(0),
+            Some(name) => self.bodies.iter().position(|b| &b.name == name).ok_or_else(|| {
+                let names: Vec<_> = self.bodies.iter().map(|b| b.name.as_str()).collect();
+                Error::invalid("observer.body", name, format!("one of the scene's bodies: {}", names.join(", ")))
+            }),
+        }
+    }
+
+    /// The observer's position in the scene frame.
+    pub fn observer_position(&self) -> Position {
+        let i = self.observer_body().unwrap_or(0);
+        let b = &self.bodies[i];
+        b.centre_m + Position::Z * (b.radius_m + self.observer.altitude_m)
+    }
+
+    /// Direction from (elevation, compass azimuth) in the observer's frame (x east, y north, z up).
+    pub fn direction_from_elevation_azimuth(elevation: Angle, azimuth: Angle) -> Direction {
+        Direction::new(azimuth.sin() * elevation.cos(), azimuth.cos() * elevation.cos(), elevation.sin())
+    }
+
+    pub fn resolved_suns(&self) -> Vec<ResolvedSun> {
+        let observer = self.observer_position();
+        self.suns
+            .iter()
+            .map(|s| {
+                let direction = match (s.position_m, s.direction) {
+                    (Some(p), _) => (p - observer).normalize(),
+                    (None, Some(d)) => d.normalize(),
+                    (None, None) => Self::direction_from_elevation_azimuth(s.elevation_deg * DEG, s.azimuth_deg * DEG),
+                };
+                ResolvedSun { sun: s.clone(), direction, angular_radius: s.angular_radius_deg * DEG }
+            })
+            .collect()
+    }
+
+    /// Check every field; the first problem is reported with its dotted path.
+    pub fn validate(&self) -> Result<(), Error> {
+        for (i, w) in self.wavelengths_nm.iter().enumerate() {
+            if !(360.0..=830.0).contains(w) {
+                return Err(Error::invalid(format!("wavelengths_nm[{i}]"), w, "a wavelength in [360, 830] nm"));
+            }
+        }
+        if self.bodies.is_empty() {
+            return Err(Error::invalid("bodies", "[]", "at least one body"));
+        }
+        if self.suns.is_empty() {
+            return Err(Error::invalid("suns", "[]", "at least one sun"));
+        }
+        for (i, b) in self.bodies.iter().enumerate() {
+            let f = format!("bodies[{i}]");
+            if !(b.radius_m > 0.0 && b.radius_m.is_finite()) {
+                return Err(Error::invalid(format!("{f}.radius_m"), b.radius_m, "a positive number of metres"));
+            }
+            for x in b.albedo.to_array() {
+                if !(0.0..=1.0).contains(&x) {
+                    return Err(Error::invalid(format!("{f}.albedo"), x, "an albedo in [0, 1]"));
+                }
+            }
+            if let Some(a) = &b.atmosphere {
+                a.validate(&format!("{f}.atmosphere"))?;
+            }
+        }
+        for (i, s) in self.suns.iter().enumerate() {
+            let f = format!("suns[{i}]");
+            if !(-90.0..=90.0).contains(&s.elevation_deg) {
+                return Err(Error::invalid(format!("{f}.elevation_deg"), s.elevation_deg, "an angle in [−90, 90] degrees"));
+            }
+            if !s.azimuth_deg.is_finite() {
+                return Err(Error::invalid(format!("{f}.azimuth_deg"), s.azimuth_deg, "a finite angle in degrees"));
+            }
+            if !(0.0..=10.0).contains(&s.angular_radius_deg) {
+                return Err(Error::invalid(format!("{f}.angular_radius_deg"), s.angular_radius_deg, "an angle in [0, 10] degrees"));
+            }
+            if let Some(d) = s.direction {
+                if !(d.length() > 0.0 && d.is_finite()) {
+                    return Err(Error::invalid(format!("{f}.direction"), format!("{d:?}"), "a non-zero vector"));
+                }
+            }
+            for x in s.irradiance.to_array() {
+                if !(x >= 0.0 && x.is_finite()) {
+                    return Err(Error::invalid(format!("{f}.irradiance"), x, "an irradiance ≥ 0"));
+                }
+            }
+        }
+        self.observer_body()?;
+        if !(self.observer.altitude_m >= 0.0 && self.observer.altitude_m.is_finite()) {
+            return Err(Error::invalid("observer.altitude_m", self.observer.altitude_m, "a height ≥ 0 m"));
+        }
+        let c = &self.camera;
+        for (name, v) in [("camera.width", c.width), ("camera.height", c.height)] {
+            if v == 0 || v > MAX_IMAGE_SIDE {
+                return Err(Error::invalid(name, v, format!("1 to {MAX_IMAGE_SIDE} pixels")));
+            }
+        }
+        if c.width as u64 * c.height as u64 > MAX_IMAGE_PIXELS {
+            return Err(Error::invalid(
+                "camera.width × camera.height",
+                format!("{} × {}", c.width, c.height),
+                format!("at most {MAX_IMAGE_PIXELS} pixels (8192 × 8192)"),
+            ));
+        }
+        if let Some(fov) = c.fov_deg {
+            let max = if c.model == CameraModel::Fisheye { 360.0 } else { 179.0 };
+            if !(fov > 0.0 && fov <= max) {
+                return Err(Error::invalid("camera.fov_deg", fov, format!("an angle in (0, {max}] degrees")));
+            }
+        }
+        if !(-90.0..=90.0).contains(&c.view_elevation_deg) {
+            return Err(Error::invalid("camera.view_elevation_deg", c.view_elevation_deg, "an angle in [−90, 90] degrees"));
+        }
+        if c.position_m.is_some() && c.look_at_m.is_none() {
+            return Err(Error::invalid("camera.look_at_m", "missing", "a point to look at when camera.position_m is given"));
+        }
+        if !(4..=4096).contains(&self.render.view_steps) {
+            return Err(Error::invalid("render.view_steps", self.render.view_steps, "4 to 4096"));
+        }
+        Ok(())
+    }
+
+    /// Serialise back to TOML (for `presets --show`).
+    pub fn to_toml(&self) -> String {
+        toml::to_string_pretty(self).unwrap_or_default()
+    }
+}
+
+/// Turn a TOML parse error into one line: `file:line:column: message`.
+fn format_toml_error(origin: &str, text: &str, e: &toml::de::Error) -> String {
+    let msg = e.message().replace('\n', " ");
+    match e.span() {
+        Some(span) => {
+            let before = &text[..span.start.min(text.len())];
+            let line = before.matches('\n').count() + 1;
+            let column = before.rsplit('\n').next().map(|l| l.chars().count()).unwrap_or(0) + 1;
+            format!("{origin}:{line}:{column}: {msg}")
+        }
+        None => format!("{origin}: {msg}"),
+    }
+}
+
+/// Apply `--set path=value` to a parsed scene document. Paths are dotted, with array indices as
+/// `bodies[0].radius_m` or `bodies.0.radius_m`; the value is TOML (`1e3`, `[1, 2, 3]`, `"lut"`),
+/// and a bare word is taken as a string.
+pub fn apply_override(doc: &mut toml::Value, assignment: &str) -> Result<(), Error> {
+    let (path, raw) = assignment
+        .split_once('=')
+        .ok_or_else(|| Error::invalid("--set", assignment, "path=value, for example camera.width=640"))?;
+    let value: toml::Value = match format!("v = {raw}").parse::<toml::Table>() {
+        Ok(mut t) => t.remove("v").expect("parsed key"),
+        Err(_) => toml::Value::String(raw.to_string()),
+    };
+    let keys: Vec<String> = path.replace('[', ".").replace(']', "").split('.').filter(|k| !k.is_empty()).map(str::to_string).collect();
+    if keys.is_empty() {
+        return Err(Error::invalid("--set", assignment, "a non-empty field path"));
+    }
+    let mut node = doc;
+    for (i, key) in keys.iter().enumerate() {
+        let last = i + 1 == keys.len();
+        let prefix = keys[..=i].join(".");
+        node = match node {
+            toml::Value::Table(t) => {
+                if last {
+                    t.insert(key.clone(), value);
+                    return Ok(());
+                }
+                t.entry(key.clone()).or_insert_with(|| toml::Value::Table(Default::default()))
+            }
+            toml::Value::Array(a) => {
+                let index: usize = key.parse().map_err(|_| Error::invalid(format!("--set {prefix}"), key, "an array index"))?;
+                let len = a.len();
+                let slot = a
+                    .get_mut(index)
+                    .ok_or_else(|| Error::invalid(format!("--set {prefix}"), index, format!("an index below {len}")))?;
+                if last {
+                    *slot = value;
+                    return Ok(());
+                }
+                slot
+            }
+            _ => return Err(Error::invalid("--set", path, format!("a path through tables; {} is a value", keys[..i].join(".")))),
+        };
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn toml_errors_name_line_and_column() {
+        let err = Scene::from_toml("name = \"x\"\nwavelengths_nm = [1, 2\n", "bad.toml").unwrap_err();
+        let s = err.to_string();
+        assert!(s.starts_with("bad.toml:"), "{s}");
+        assert!(!s.contains('\n'));
+    }
+
+    #[test]
+    fn override_sets_nested_fields() {
+        let mut doc: toml::Value = "[camera]\nwidth = 10\n[[bodies]]\nradius_m = 1.0\n".parse().unwrap();
+        apply_override(&mut doc, "camera.width=20").unwrap();
+        apply_override(&mut doc, "bodies[0].radius_m=2e3").unwrap();
+        apply_override(&mut doc, "render.multiple_scattering=none").unwrap();
+        assert_eq!(doc["camera"]["width"].as_integer(), Some(20));
+        assert_eq!(doc["bodies"][0]["radius_m"].as_float(), Some(2e3));
+        assert_eq!(doc["render"]["multiple_scattering"].as_str(), Some("none"));
+        assert!(apply_override(&mut doc, "bodies[3].radius_m=1").is_err());
+    }
+}
