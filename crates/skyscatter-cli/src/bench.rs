@@ -40,7 +40,7 @@ pub fn run(a: BenchArgs) -> Result<(), Error> {
     let (transmittance, t_transmittance) = time(|| build_transmittance_lut(&atmosphere));
     let tables = ctx.tables[0].clone().expect("tables");
     let (_, t_ms) = time(|| build_multiple_scattering_lut(&atmosphere, albedo, &tables));
-    let (_, t_ground) = time(|| build_ground_irradiance(&atmosphere, &tables));
+    let (_, t_ground) = time(|| build_ground_irradiance(&atmosphere, &tables, true));
     let (_, t_all) = time(|| AtmosphereTables::build(&atmosphere, albedo));
     drop(transmittance);
     let one = march_rays_per_second(&ctx, a.rays, 1)?;
@@ -76,9 +76,9 @@ pub fn run(a: BenchArgs) -> Result<(), Error> {
         println!("  ray march, 1 thread      {:>12.0} rays/s", one);
         println!("  ray march, 2 threads     {:>12.0} rays/s  ({:.2}× one thread)", two, two / one);
         println!("  transmittance LUT        {:>9.1} ms  (256×64)", t_transmittance * 1e3);
-        println!("  multiple-scattering LUT  {:>9.1} ms  (32×32, one pass)", t_ms * 1e3);
-        println!("  ground sky irradiance    {:>9.1} ms  (64, one pass)", t_ground * 1e3);
-        println!("  all atmosphere tables    {:>9.1} ms  (2 coupled passes)", t_all * 1e3);
+        println!("  multiple-scattering LUT  {:>9.1} ms  (32×32)", t_ms * 1e3);
+        println!("  ground sky irradiance    {:>9.1} ms  (64 μ_s)", t_ground * 1e3);
+        println!("  all atmosphere tables    {:>9.1} ms  (transmittance, sky, MS, sky again)", t_all * 1e3);
         println!("  sky-view LUT             {:>9.1} ms  (384×216)", t_sky_view * 1e3);
         println!("  2048×1024 equirect       {:>9.1} ms  (from the sky-view LUT)", t_equirect * 1e3);
     }

@@ -60,8 +60,9 @@ pub struct ApproximateMultipleScattering {
     pub min_scattering: f64,
     /// Below this sun transmittance (channel mean) no light is left to redistribute. Default 1e-4.
     pub min_light_transmittance: f64,
-    /// Overall gain of the ambient term, as a fraction of single scattering's isotropic part.
-    /// Default 1.2: tuned so the `seed` zenith at sun 30° is within ~10% of the LUT method.
+    /// Overall gain of the ambient term (see `approximate_multiple_scattering`). Default 1.6:
+    /// tuned on the reference atmosphere at sun zenith 30°, where it puts the zenith radiance at
+    /// 440 nm within a few percent of Hillaire's LUT method.
     pub gain: f64,
     /// Exponent of the height weight (1 − h)^p that favours the lower atmosphere. Default 2.
     pub height_exponent: f64,
@@ -72,7 +73,7 @@ pub struct ApproximateMultipleScattering {
 
 impl Default for ApproximateMultipleScattering {
     fn default() -> Self {
-        Self { min_scattering: 1e-9, min_light_transmittance: 1e-4, gain: 1.2, height_exponent: 2.0, light_tint: 1.0 }
+        Self { min_scattering: 1e-9, min_light_transmittance: 1e-4, gain: 1.6, height_exponent: 2.0, light_tint: 1.0 }
     }
 }
 
@@ -149,6 +150,13 @@ impl Atmosphere {
         s
     }
 
+    /// Vertical scattering optical depth of the whole shell, τ_s = Σ_c β_c ∫ρ_c dh, in closed
+    /// form per channel.
+    pub fn vertical_scattering_optical_depth(&self) -> Spectrum {
+        let thickness = self.thickness();
+        self.constituents.iter().map(|c| Self::constituent_scattering(c) * c.density.vertical_column(thickness)).sum()
+    }
+
     /// Each constituent's phase function at ν = cos θ.
     pub fn phase_values(&self, nu: Number) -> Vec<Spectrum> {
         self.constituents.iter().map(|c| c.phase.evaluate(nu)).collect()
@@ -165,6 +173,10 @@ impl Atmosphere {
                 self.top_radius,
                 format!("a radius above the planet's radius {} m", self.bottom_radius),
             ));
+        }
+        let max = crate::multiple_scattering::MAX_CONSTITUENTS;
+        if self.constituents.len() > max {
+            return Err(Error::invalid(format!("{field}.constituents"), format!("{} entries", self.constituents.len()), format!("at most {max} constituents")));
         }
         for (i, c) in self.constituents.iter().enumerate() {
             let f = format!("{field}.constituents[{i}]");

@@ -6,6 +6,7 @@
 
 pub mod atmosphere;
 pub mod bodies;
+pub mod compare;
 pub mod density;
 pub mod error;
 pub mod geometry;

@@ -29,22 +29,24 @@ use crate::lut::{
 use crate::transmittance::{beer_lambert, optical_depth, LIGHT_PATH_SEGMENTS};
 use crate::units::{Direction, Length, Number, Position, Spectrum, PI};
 
-/// Directions over the sphere in the MS LUT integral: 16 zenith bands (uniform in μ, so each
-/// has equal solid angle) × 16 azimuths. Hillaire uses 64; 256 is converged to < 0.1 %.
+/// Directions over the sphere in the MS LUT integral: zenith bands uniform in μ (equal solid
+/// angle) × azimuths over the half-circle [0, π] (the other half is its mirror image).
 pub const MS_SPHERE_MU_SAMPLES: usize = 16;
-pub const MS_SPHERE_PHI_SAMPLES: usize = 16;
-/// Steps per ray in the LUT integrals. Hillaire's 20 steps with sample offset 0.3 over-weight the
-/// dense lowest layers (its MS term near the ground comes out ~10 % high); 64 midpoint steps
-/// crowded toward the densest point converge to < 0.2 %.
-pub const MS_MARCH_STEPS: usize = 64;
+pub const MS_SPHERE_PHI_SAMPLES: usize = 8;
+/// Steps per ray in the LUT integrals. Hillaire's 20 uniform steps with sample offset 0.3
+/// over-weight the dense lowest layers (its MS term near the ground comes out ~10 % high). The
+/// same 20 steps crowded quadratically toward the densest point, each integrated exactly for
+/// constant coefficients, agree with 40 to < 0.05 % in the sky radiance at the ground.
+pub const MS_MARCH_STEPS: usize = 20;
 /// Hemisphere samples for the ground's sky irradiance (zenith bands × azimuths over [0, π]).
 pub const GROUND_IRRADIANCE_MU_SAMPLES: usize = 16;
 pub const GROUND_IRRADIANCE_PHI_SAMPLES: usize = 12;
-/// Fixed-point passes coupling the MS LUT and the ground's sky irradiance.
-pub const GROUND_IRRADIANCE_PASSES: usize = 2;
 
 /// Isotropic phase function p_u = 1/(4π). units: sr⁻¹.
 const P_U: f64 = 1.0 / (4.0 * PI);
+
+/// The most constituents an atmosphere may have (scene validation enforces it).
+pub const MAX_CONSTITUENTS: usize = 8;
 
 /// The writeup's `getApproximateMultipleScattering` (Algorithm 3): a soft ambient glow added to
 /// the in-scattering at one march step, per unit sun irradiance. units: m⁻¹ sr⁻¹.
@@ -52,7 +54,10 @@ const P_U: f64 = 1.0 / (4.0 * PI);
 /// 1–4. No glow where the step's scattering coefficient `sigma_s` is too low to scatter.
 /// 5–8. No glow where too little sunlight reaches the step (`light_transmittance`).
 /// 9.   A height weight (1 − h)^p, h normalised, favouring the lower atmosphere.
-/// 10–12. gain · σ_s · p_u · weight · (the transmitted sunlight, tinted toward its colour).
+/// 10–12. gain · σ_s · p_u · weight · τ_s · (the transmitted sunlight, tinted toward its colour),
+///      where τ_s is the shell's vertical scattering optical depth per channel: in an optically
+///      thin atmosphere the light scattered once more grows with it, which gives the term the
+///      strong colour dependence real multiple scattering has (∝ σ_s τ_s, roughly λ⁻⁸ for air).
 pub fn approximate_multiple_scattering(
     params: &ApproximateMultipleScattering,
     atmosphere: &Atmosphere,
@@ -71,7 +76,7 @@ pub fn approximate_multiple_scattering(
     let h = normalised_height(altitude, atmosphere.thickness());
     let height_weight = (1.0 - h).powf(params.height_exponent);
     let tinted = Spectrum::splat(light).lerp(light_transmittance, params.light_tint);
-    sigma_s * tinted * (params.gain * P_U * height_weight)
+    sigma_s * tinted * atmosphere.vertical_scattering_optical_depth() * (params.gain * P_U * height_weight)
 }
 
 /// Precomputed tables of one atmosphere: transmittance to the top, Ψ_ms and the ground's sky
@@ -99,10 +104,12 @@ impl AtmosphereTables {
             multiple_scattering: Table2::new(MULTIPLE_SCATTERING_LUT_SIZE, MULTIPLE_SCATTERING_LUT_SIZE),
             ground_irradiance: vec![Spectrum::ZERO; GROUND_IRRADIANCE_SIZE],
         };
-        for _ in 0..GROUND_IRRADIANCE_PASSES {
-            tables.multiple_scattering = build_multiple_scattering_lut(atmosphere, albedo, &tables);
-            tables.ground_irradiance = build_ground_irradiance(atmosphere, &tables);
-        }
+        // E_sky from single scattering, Ψ_ms with the ground lit by sun and that sky, then E_sky
+        // again with Ψ_ms. The neglected feedback (Ψ_ms's share of E_sky lighting the ground
+        // again) is a · E_ms/E ≲ 1e-3 of Ψ_ms.
+        tables.ground_irradiance = build_ground_irradiance(atmosphere, &tables, false);
+        tables.multiple_scattering = build_multiple_scattering_lut(atmosphere, albedo, &tables);
+        tables.ground_irradiance = build_ground_irradiance(atmosphere, &tables, true);
         tables
     }
 
@@ -208,8 +215,8 @@ fn march_planet_ray(
     let mut radiance = Spectrum::ZERO;
     let mut transfer = Spectrum::ZERO;
     let mut throughput = Spectrum::ONE;
-    let isotropic = vec![Spectrum::splat(P_U); atmosphere.constituents.len()];
-    let phase = phase.unwrap_or(&isotropic);
+    let isotropic = [Spectrum::splat(P_U); MAX_CONSTITUENTS];
+    let phase = phase.unwrap_or(&isotropic[..atmosphere.constituents.len().min(MAX_CONSTITUENTS)]);
     march_steps(x, omega, t_max, MS_MARCH_STEPS, |t, dt| {
         let p = x + omega * t;
         let r_p = p.length();
@@ -237,14 +244,16 @@ pub fn build_multiple_scattering_lut(atmosphere: &Atmosphere, albedo: Spectrum, 
         // Keep the sample point a hair inside the shell so rays toward the top have length > 0.
         let x = Position::new(0.0, 0.0, r.clamp(rb + 1.0, rt - 1.0));
         let omega_s = Direction::new((1.0 - mu_s * mu_s).max(0.0).sqrt(), 0.0, mu_s);
-        let d_omega = 4.0 * PI / (MS_SPHERE_MU_SAMPLES * MS_SPHERE_PHI_SAMPLES) as f64;
+        // The sun lies in the xz plane, so the field is mirror-symmetric in φ ↦ −φ: integrate
+        // φ over [0, π] and double each weight.
+        let d_omega = 4.0 * PI / (MS_SPHERE_MU_SAMPLES * 2 * MS_SPHERE_PHI_SAMPLES) as f64 * 2.0;
         let mut l_2nd = Spectrum::ZERO;
         let mut f_ms = Spectrum::ZERO;
         for i in 0..MS_SPHERE_MU_SAMPLES {
             let mu = 1.0 - 2.0 * (i as f64 + 0.5) / MS_SPHERE_MU_SAMPLES as f64;
             let sin_theta = (1.0 - mu * mu).sqrt();
             for j in 0..MS_SPHERE_PHI_SAMPLES {
-                let phi = 2.0 * PI * (j as f64 + 0.5) / MS_SPHERE_PHI_SAMPLES as f64;
+                let phi = PI * (j as f64 + 0.5) / MS_SPHERE_PHI_SAMPLES as f64;
                 let omega = Direction::new(sin_theta * phi.cos(), sin_theta * phi.sin(), mu);
                 let (mut l, transfer, throughput, ground) = march_planet_ray(atmosphere, tables, x, omega, omega_s, None, false);
                 if let Some(g) = ground {
@@ -264,7 +273,7 @@ pub fn build_multiple_scattering_lut(atmosphere: &Atmosphere, albedo: Spectrum, 
 
 /// E_sky(μ_s)/E_sun at the ground: ∫ L_sky cos θ dω over the upper hemisphere, with single
 /// scattering (true phase functions) plus σ_s Ψ_ms.
-pub fn build_ground_irradiance(atmosphere: &Atmosphere, tables: &AtmosphereTables) -> Vec<Spectrum> {
+pub fn build_ground_irradiance(atmosphere: &Atmosphere, tables: &AtmosphereTables, with_multiple_scattering: bool) -> Vec<Spectrum> {
     use rayon::prelude::*;
     let rb = atmosphere.bottom_radius;
     let x = Position::new(0.0, 0.0, rb + 1.0);
@@ -285,7 +294,7 @@ pub fn build_ground_irradiance(atmosphere: &Atmosphere, tables: &AtmosphereTable
                     let phi = (j as f64 + 0.5) * d_phi;
                     let omega = Direction::new(sin_theta * phi.cos(), sin_theta * phi.sin(), mu);
                     let phase = atmosphere.phase_values(omega.dot(omega_s));
-                    let (l, _, _, _) = march_planet_ray(atmosphere, tables, x, omega, omega_s, Some(&phase), true);
+                    let (l, _, _, _) = march_planet_ray(atmosphere, tables, x, omega, omega_s, Some(&phase), with_multiple_scattering);
                     e += l * (mu * d_mu * d_phi * 2.0);
                 }
             }
