@@ -197,7 +197,8 @@ mod tests {
 
     #[test]
     fn transmittance_mapping_round_trips() {
-        for &(r, mu) in &[(RB, 0.0), (RB + 1.0, 1.0), (RB + 30.0 * KM, -0.05), (RT, 0.3), (RB + 5.0 * KM, 0.999)] {
+        // (At r = top every upward ray has length 0: the mapping is degenerate there by design.)
+        for &(r, mu) in &[(RB, 0.0), (RB + 1.0, 1.0), (RB + 30.0 * KM, -0.05), (RT, -0.3), (RT - 1.0 * KM, 0.3), (RB + 5.0 * KM, 0.999)] {
             let (u, v) = transmittance_uv_from_r_mu(RB, RT, r, mu);
             let (r2, mu2) = r_mu_from_transmittance_uv(RB, RT, u, v);
             // 1 mm and 1e-9: round-off of the square roots on 10⁷ m radii.
