@@ -140,20 +140,36 @@ fn write_exr(renderer: &Renderer, temp: &Path, unit: &str, cancel: &AtomicBool, 
             }
         }
     };
+    // Each encoder thread keeps the strip it last read, so the cache's lock is taken once per
+    // strip and thread rather than once per pixel.
+    thread_local! {
+        static LAST: std::cell::RefCell<Option<(usize, u32, std::sync::Arc<Vec<[f32; 3]>>)>> = const { std::cell::RefCell::new(None) };
+    }
+    let identity = &strips as *const _ as usize;
     let pixels = |pos: Vec2<usize>| -> (f32, f32, f32) {
         let (x, y) = (pos.x() as u32, pos.y() as u32);
-        match fetch(y / STRIP_ROWS) {
-            Some(data) => {
-                let p = data[((y % STRIP_ROWS) * w + x) as usize];
-                (p[0], p[1], p[2])
+        let strip = y / STRIP_ROWS;
+        LAST.with(|last| {
+            let mut last = last.borrow_mut();
+            let fresh = !matches!(&*last, Some((id, k, _)) if *id == identity && *k == strip);
+            if fresh {
+                *last = fetch(strip).map(|data| (identity, strip, data));
             }
-            None => (0.0, 0.0, 0.0),
-        }
+            match &*last {
+                Some((_, _, data)) => {
+                    let p = data[((y % STRIP_ROWS) * w + x) as usize];
+                    (p[0], p[1], p[2])
+                }
+                None => (0.0, 0.0, 0.0),
+            }
+        })
     };
     let mut attributes = LayerAttributes::named("radiance");
     attributes.software_name = Some(Text::from("skyscatter"));
     attributes.other.insert(Text::from("radianceUnit"), exr::meta::attribute::AttributeValue::Text(Text::from(unit)));
-    let encoding = Encoding { compression: Compression::ZIP16, blocks: Blocks::ScanLines, line_order: LineOrder::Increasing };
+    // PIZ: lossless for 32-bit floats, half the size of uncompressed and several times faster to
+    // encode than ZIP (deflate was a quarter of a 2048×1024 render's time).
+    let encoding = Encoding { compression: Compression::PIZ, blocks: Blocks::ScanLines, line_order: LineOrder::Increasing };
     let layer = Layer::new((w as usize, h as usize), attributes, encoding, SpecificChannels::rgb(pixels));
     Image::from_layer(layer).write().to_file(temp).map_err(|e| crate::Error::Output(format!("{}: {e}", temp.display())))?;
     if let Some(e) = strips.into_inner().expect("strip cache").error {

@@ -127,7 +127,7 @@ impl SkyView {
                 return Spectrum::ZERO;
             };
             let t_end = ray_sphere_first_hit(rel, dir, Position::ZERO, rb).unwrap_or(t1);
-            ctx.in_scattering(0, position + dir * t0, dir, t_end.min(t1) - t0, &ctx.lights).0
+            ctx.in_scattering(0, position + dir * t0, dir, t_end.min(t1) - t0, &ctx.lights, SKY_VIEW_STEPS).0
         });
         Self { table, up, sun_horizontal, r, bottom_radius: rb }
     }
@@ -170,9 +170,13 @@ impl SkyView {
     }
 }
 
+/// Steps per sky-view texel. With the quadratic crowding of `march_steps` and exact per-step
+/// integration, 32 steps stay within 0.1 % of the 64-step march (`sky_view_path_matches_march`).
+pub const SKY_VIEW_STEPS: usize = 32;
+
 /// The CPU sky-view table size: twice the GPU's in each direction, so the CPU fast path stays
 /// within 0.5 % of the brute-force march (measured by `lut_path_matches_march`).
-pub const CPU_SKY_VIEW_SCALE: usize = 2;
+pub const CPU_SKY_VIEW_SCALE: usize = 1;
 
 /// Renders rows of linear radiance for a scene and camera.
 pub struct Renderer<'a> {

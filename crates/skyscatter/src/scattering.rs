@@ -116,7 +116,7 @@ impl Context {
         segments.sort_by(|a, b| a.0.total_cmp(&b.0));
         let mut sample = RaySample { transmittance: Spectrum::ONE, ..Default::default() };
         for (t0, t1, i) in segments {
-            let (l, t) = self.in_scattering(i, origin + dir * t0, dir, t1 - t0, &self.lights);
+            let (l, t) = self.in_scattering(i, origin + dir * t0, dir, t1 - t0, &self.lights, self.scene.render.view_steps as usize);
             sample.diffuse += sample.transmittance * l;
             sample.transmittance *= t;
         }
@@ -135,9 +135,9 @@ impl Context {
         sample
     }
 
-    /// March the view ray from `start` (scene frame) for `length` inside body `i`'s atmosphere:
-    /// (in-scattered radiance, transmittance).
-    pub fn in_scattering(&self, i: usize, start: Position, dir: Direction, length: Length, lights: &[LightSource]) -> (Spectrum, Spectrum) {
+    /// March the view ray from `start` (scene frame) for `length` inside body `i`'s atmosphere in
+    /// `steps` steps: (in-scattered radiance, transmittance).
+    pub fn in_scattering(&self, i: usize, start: Position, dir: Direction, length: Length, lights: &[LightSource], steps: usize) -> (Spectrum, Spectrum) {
         let body = &self.scene.bodies[i];
         let atmosphere = body.atmosphere.as_ref().expect("segment of a body with an atmosphere");
         let own_tables = self.tables[i].as_ref();
@@ -148,7 +148,7 @@ impl Context {
         let rel0 = start - body.centre_m;
         let mut radiance = Spectrum::ZERO;
         let mut throughput = Spectrum::ONE;
-        march_steps(rel0, dir, length, self.scene.render.view_steps as usize, |t, dt| {
+        march_steps(rel0, dir, length, steps, |t, dt| {
             let rel = rel0 + dir * t;
             let p = body.centre_m + rel;
             let r = rel.length();

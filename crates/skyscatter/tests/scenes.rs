@@ -149,6 +149,7 @@ fn sky_view_path_matches_the_march() {
     // meet against the CPU (40 dB sRGB PSNR, 1 % mean relative error over pixels above 1 % of
     // the maximum), since the GPU's LUT path shares this approximation.
     for (sun, model) in [(60.0, CameraModel::Perspective), (2.0, CameraModel::Perspective), (20.0, CameraModel::Equirect)] {
+        eprintln!("sky-view vs march, sun {sun}°, {model:?}:");
         let mut scene = presets::scene("earth").unwrap();
         scene.suns[0].elevation_deg = sun;
         scene.camera.model = model;
@@ -163,6 +164,7 @@ fn sky_view_path_matches_the_march() {
         let ctx = Context::new(scene).unwrap();
         let tm = skyscatter::render::ToneMap::new(ctx.lights[0].irradiance, ctx.scene.camera.exposure_ev);
         let d = skyscatter::compare::compare_images(&a, &e, tm, 0.01);
+        eprintln!("  PSNR {:.1} dB, mean relative error {:.4}", d.psnr_db, d.mean_relative_error);
         if !(d.psnr_db >= 40.0 && d.mean_relative_error <= 0.01) {
             let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("test-failures");
             let written = skyscatter::compare::write_failure_images(&dir, &format!("sky-view-sun{sun}-{model:?}"), w, h, &a, &e, tm);
