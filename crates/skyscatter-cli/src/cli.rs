@@ -6,7 +6,11 @@ use skyscatter::{presets, Error, Scene};
 use std::path::PathBuf;
 
 #[derive(Parser)]
-#[command(name = "skyscatter", version, about = "Physically based atmospheric scattering renderer")]
+#[command(
+    name = "skyscatter",
+    version,
+    about = "Physically based atmospheric scattering renderer"
+)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
@@ -79,6 +83,7 @@ pub struct RenderArgs {
     /// Output file: .png (tone-mapped sRGB) or .exr (linear radiance).
     #[arg(short, long, default_value = "sky.png")]
     pub output: PathBuf,
+    /// Projection: perspective, fisheye (equidistant) or equirect (2:1 panorama, zenith at the top, north in the centre).
     #[arg(long, value_enum)]
     pub camera: Option<CameraArg>,
     /// Image width in pixels (1 to 16384).
@@ -108,8 +113,10 @@ pub struct RenderArgs {
     /// Date and time (RFC 3339) for the sun's position; needs --latitude and --longitude.
     #[arg(long, requires_all = ["latitude", "longitude"], conflicts_with_all = ["sun_elevation", "sun_azimuth"])]
     pub time: Option<String>,
+    /// Observer latitude for --time, degrees north (−90 to 90).
     #[arg(long, allow_hyphen_values = true, requires = "time")]
     pub latitude: Option<f64>,
+    /// Observer longitude for --time, degrees east (−180 to 180).
     #[arg(long, allow_hyphen_values = true, requires = "time")]
     pub longitude: Option<f64>,
     /// Exposure in stops, applied before tone mapping.
@@ -192,14 +199,20 @@ pub fn presets(a: PresetsArgs) -> Result<(), Error> {
 pub fn load_scene(a: &SceneArgs, default_preset: &str) -> Result<Scene, Error> {
     let (mut doc, origin) = match (&a.preset, &a.scene) {
         (_, Some(path)) => {
-            let text = std::fs::read_to_string(path).map_err(|e| Error::Io { path: path.display().to_string(), source: e })?;
+            let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
+                path: path.display().to_string(),
+                source: e,
+            })?;
             let origin = path.display().to_string();
             // Parse errors carry line and column.
             Scene::from_toml(&text, &origin)?;
             (text.parse::<toml::Value>().expect("parsed above"), origin)
         }
         (Some(name), None) => (presets::document(name)?, format!("preset {name}")),
-        (None, None) => (presets::document(default_preset)?, format!("preset {default_preset}")),
+        (None, None) => (
+            presets::document(default_preset)?,
+            format!("preset {default_preset}"),
+        ),
     };
     for o in &a.overrides {
         apply_override(&mut doc, o)?;
@@ -235,9 +248,11 @@ pub fn progress_bar(total: u64, quiet: bool, what: &str) -> indicatif::ProgressB
     }
     let bar = indicatif::ProgressBar::new(total);
     bar.set_style(
-        indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} {elapsed}/{duration}")
-            .expect("template")
-            .progress_chars("=> "),
+        indicatif::ProgressStyle::with_template(
+            "{msg} [{bar:40}] {pos}/{len} {elapsed}/{duration}",
+        )
+        .expect("template")
+        .progress_chars("=> "),
     );
     bar.set_message(what.to_string());
     bar

@@ -13,12 +13,25 @@ use std::time::Instant;
 /// Apply the render flags to the scene.
 pub fn apply_flags(scene: &mut Scene, a: &RenderArgs) -> Result<(), Error> {
     if let Some(c) = a.camera {
-        scene.camera.model = camera_model(c);
+        let model = camera_model(c);
+        if model != scene.camera.model {
+            // A scene's field of view belongs to its own projection: a fisheye defaults to 180°.
+            scene.camera.fov_deg = None;
+        }
+        scene.camera.model = model;
     }
     if scene.camera.model == CameraModel::Equirect {
-        for (flag, given) in [("--view-elevation", a.view_elevation.is_some()), ("--view-azimuth", a.view_azimuth.is_some()), ("--fov", a.fov.is_some())] {
+        for (flag, given) in [
+            ("--view-elevation", a.view_elevation.is_some()),
+            ("--view-azimuth", a.view_azimuth.is_some()),
+            ("--fov", a.fov.is_some()),
+        ] {
             if given {
-                return Err(Error::invalid(flag, "given", "no view flag with --camera equirect: the panorama covers every direction"));
+                return Err(Error::invalid(
+                    flag,
+                    "given",
+                    "no view flag with --camera equirect: the panorama covers every direction",
+                ));
             }
         }
         // A panorama is 2:1; a given width or height sets the other.
@@ -27,7 +40,11 @@ pub fn apply_flags(scene: &mut Scene, a: &RenderArgs) -> Result<(), Error> {
             (None, Some(h)) => (scene.camera.width, scene.camera.height) = (h.saturating_mul(2), h),
             (Some(w), Some(h)) => {
                 if w != 2 * h {
-                    return Err(Error::invalid("--width/--height", format!("{w}×{h}"), "a 2:1 size for an equirect panorama"));
+                    return Err(Error::invalid(
+                        "--width/--height",
+                        format!("{w}×{h}"),
+                        "a 2:1 size for an equirect panorama",
+                    ));
                 }
                 (scene.camera.width, scene.camera.height) = (w, h);
             }
@@ -68,7 +85,10 @@ pub fn apply_flags(scene: &mut Scene, a: &RenderArgs) -> Result<(), Error> {
         sun_angles = (Some(e), Some(az));
     }
     if sun_angles.0.is_some() || sun_angles.1.is_some() {
-        let sun = scene.suns.first_mut().ok_or_else(|| Error::invalid("suns", "[]", "at least one sun"))?;
+        let sun = scene
+            .suns
+            .first_mut()
+            .ok_or_else(|| Error::invalid("suns", "[]", "at least one sun"))?;
         sun.direction = None;
         sun.position_m = None;
         if let Some(e) = sun_angles.0 {
@@ -100,11 +120,19 @@ pub fn run(a: RenderArgs) -> Result<(), Error> {
     let rig = CameraRig::from_scene(&ctx.scene);
     let renderer = Renderer::new(&ctx, rig)?;
     let bar = progress_bar(rig.height as u64, a.quiet, "render");
-    let sun_irradiance = ctx.lights.first().map_or(glam::DVec3::ONE, |l| l.irradiance);
+    let sun_irradiance = ctx
+        .lights
+        .first()
+        .map_or(glam::DVec3::ONE, |l| l.irradiance);
     let tone_map = ToneMap::new(sun_irradiance, ctx.scene.camera.exposure_ev);
-    write_image(&renderer, tone_map, &a.output, "W m^-2 sr^-1 nm^-1 (per channel, at the channel wavelengths)", &CANCEL, &|rows| {
-        bar.set_position(rows)
-    })?;
+    write_image(
+        &renderer,
+        tone_map,
+        &a.output,
+        "W m^-2 sr^-1 nm^-1 (per channel, at the channel wavelengths)",
+        &CANCEL,
+        &|rows| bar.set_position(rows),
+    )?;
     bar.finish_and_clear();
     if format == Format::Exr && rig.model == CameraModel::Equirect {
         write_text(&sidecar_path(&a.output), &sidecar_json(&ctx))?;
@@ -125,7 +153,14 @@ pub fn run(a: RenderArgs) -> Result<(), Error> {
             })
         );
     } else if !a.quiet {
-        eprintln!("wrote {} ({}×{}, {}, {}) in {seconds:.2} s", a.output.display(), rig.width, rig.height, ctx.scene.render.multiple_scattering, renderer.path_name());
+        eprintln!(
+            "wrote {} ({}×{}, {}, {}) in {seconds:.2} s",
+            a.output.display(),
+            rig.width,
+            rig.height,
+            ctx.scene.render.multiple_scattering,
+            renderer.path_name()
+        );
     }
     Ok(())
 }

@@ -5,7 +5,10 @@ use crate::atmosphere::Atmosphere;
 use crate::geometry::{closest_approach, disc_overlap_fraction, ray_sphere_segment};
 use crate::multiple_scattering::AtmosphereTables;
 use crate::scene::Body;
-use crate::transmittance::{atmosphere_light_transmittance, beer_lambert, optical_depth, planet_blocks_ray, LIGHT_PATH_SEGMENTS};
+use crate::transmittance::{
+    atmosphere_light_transmittance, beer_lambert, optical_depth, planet_blocks_ray,
+    LIGHT_PATH_SEGMENTS,
+};
 use crate::units::{Angle, Direction, Position, Spectrum};
 
 /// Tangent altitudes (m) below which an unblocked sun ray is handed to the exact function when
@@ -40,9 +43,12 @@ pub fn body_light_transmittance(
         return Spectrum::ONE;
     }
     if let Some(t) = tables {
-        if d <= atmosphere.top_radius && !planet_blocks_ray(atmosphere.bottom_radius, rel, omega_s) {
+        if d <= atmosphere.top_radius && !planet_blocks_ray(atmosphere.bottom_radius, rel, omega_s)
+        {
             let (t_ca, b) = closest_approach(rel, omega_s, Position::ZERO);
-            let in_band = atmosphere.refraction.is_some() && t_ca > 0.0 && b < atmosphere.bottom_radius + REFRACTION_BAND;
+            let in_band = atmosphere.refraction.is_some()
+                && t_ca > 0.0
+                && b < atmosphere.bottom_radius + REFRACTION_BAND;
             if !in_band {
                 return t.transmittance_to_top(d, rel.dot(omega_s) / d);
             }
@@ -69,7 +75,14 @@ pub fn body_light_transmittance(
 /// e^(−τ) along a straight ray from `rel` to the top of the shell (no blocking test).
 fn straight_transmittance(atmosphere: &Atmosphere, rel: Position, omega: Direction) -> Spectrum {
     match ray_sphere_segment(rel, omega, Position::ZERO, atmosphere.top_radius) {
-        Some((t0, t1)) => beer_lambert(optical_depth(atmosphere, rel, omega, t0, t1, LIGHT_PATH_SEGMENTS)),
+        Some((t0, t1)) => beer_lambert(optical_depth(
+            atmosphere,
+            rel,
+            omega,
+            t0,
+            t1,
+            LIGHT_PATH_SEGMENTS,
+        )),
         None => Spectrum::ONE,
     }
 }

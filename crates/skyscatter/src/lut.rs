@@ -40,7 +40,11 @@ pub fn distance_to_top_atmosphere_boundary(top_radius: Length, r: Length, mu: Nu
 /// Distance from radius `r` along a ray of zenith cosine `mu` to the ground (valid when the ray
 /// hits it).
 #[inline]
-pub fn distance_to_bottom_atmosphere_boundary(bottom_radius: Length, r: Length, mu: Number) -> Length {
+pub fn distance_to_bottom_atmosphere_boundary(
+    bottom_radius: Length,
+    r: Length,
+    mu: Number,
+) -> Length {
     let discriminant = r * r * (mu * mu - 1.0) + bottom_radius * bottom_radius;
     (-r * mu - discriminant.max(0.0).sqrt()).max(0.0)
 }
@@ -55,13 +59,22 @@ pub fn ray_intersects_ground(bottom_radius: Length, r: Length, mu: Number) -> bo
 /// the distance to the top boundary normalised between its minimum (straight up) and maximum
 /// (horizon); x_r = ρ/H with ρ the distance to the horizon. Both spread texels where the
 /// transmittance changes fastest, near the horizon.
-pub fn transmittance_uv_from_r_mu(bottom_radius: Length, top_radius: Length, r: Length, mu: Number) -> (Number, Number) {
+pub fn transmittance_uv_from_r_mu(
+    bottom_radius: Length,
+    top_radius: Length,
+    r: Length,
+    mu: Number,
+) -> (Number, Number) {
     let h = (top_radius * top_radius - bottom_radius * bottom_radius).sqrt();
     let rho = (r * r - bottom_radius * bottom_radius).max(0.0).sqrt();
     let d = distance_to_top_atmosphere_boundary(top_radius, r, mu);
     let d_min = top_radius - r;
     let d_max = rho + h;
-    let x_mu = if d_max > d_min { (d - d_min) / (d_max - d_min) } else { 0.0 };
+    let x_mu = if d_max > d_min {
+        (d - d_min) / (d_max - d_min)
+    } else {
+        0.0
+    };
     let x_r = rho / h;
     (
         texture_coord_from_unit_range(x_mu, TRANSMITTANCE_LUT_WIDTH),
@@ -70,7 +83,12 @@ pub fn transmittance_uv_from_r_mu(bottom_radius: Length, top_radius: Length, r: 
 }
 
 /// Inverse of `transmittance_uv_from_r_mu`.
-pub fn r_mu_from_transmittance_uv(bottom_radius: Length, top_radius: Length, u: Number, v: Number) -> (Length, Number) {
+pub fn r_mu_from_transmittance_uv(
+    bottom_radius: Length,
+    top_radius: Length,
+    u: Number,
+    v: Number,
+) -> (Length, Number) {
     let x_mu = unit_range_from_texture_coord(u, TRANSMITTANCE_LUT_WIDTH);
     let x_r = unit_range_from_texture_coord(v, TRANSMITTANCE_LUT_HEIGHT);
     let h = (top_radius * top_radius - bottom_radius * bottom_radius).sqrt();
@@ -79,12 +97,21 @@ pub fn r_mu_from_transmittance_uv(bottom_radius: Length, top_radius: Length, u: 
     let d_min = top_radius - r;
     let d_max = rho + h;
     let d = d_min + x_mu * (d_max - d_min);
-    let mu = if d == 0.0 { 1.0 } else { ((h * h - rho * rho - d * d) / (2.0 * r * d)).clamp(-1.0, 1.0) };
+    let mu = if d == 0.0 {
+        1.0
+    } else {
+        ((h * h - rho * rho - d * d) / (2.0 * r * d)).clamp(-1.0, 1.0)
+    };
     (r, mu)
 }
 
 /// Hillaire 2020 multiple-scattering LUT: u = μ_s mapped from [−1, 1], v = normalised altitude.
-pub fn multiple_scattering_uv_from_r_mu_s(bottom_radius: Length, top_radius: Length, r: Length, mu_s: Number) -> (Number, Number) {
+pub fn multiple_scattering_uv_from_r_mu_s(
+    bottom_radius: Length,
+    top_radius: Length,
+    r: Length,
+    mu_s: Number,
+) -> (Number, Number) {
     let x_mu_s = (0.5 + 0.5 * mu_s).clamp(0.0, 1.0);
     let x_r = ((r - bottom_radius) / (top_radius - bottom_radius)).clamp(0.0, 1.0);
     (
@@ -94,17 +121,31 @@ pub fn multiple_scattering_uv_from_r_mu_s(bottom_radius: Length, top_radius: Len
 }
 
 /// Inverse of `multiple_scattering_uv_from_r_mu_s`.
-pub fn r_mu_s_from_multiple_scattering_uv(bottom_radius: Length, top_radius: Length, u: Number, v: Number) -> (Length, Number) {
+pub fn r_mu_s_from_multiple_scattering_uv(
+    bottom_radius: Length,
+    top_radius: Length,
+    u: Number,
+    v: Number,
+) -> (Length, Number) {
     let x_mu_s = unit_range_from_texture_coord(u, MULTIPLE_SCATTERING_LUT_SIZE);
     let x_r = unit_range_from_texture_coord(v, MULTIPLE_SCATTERING_LUT_SIZE);
-    (bottom_radius + x_r * (top_radius - bottom_radius), 2.0 * x_mu_s - 1.0)
+    (
+        bottom_radius + x_r * (top_radius - bottom_radius),
+        2.0 * x_mu_s - 1.0,
+    )
 }
 
 /// Hillaire 2020 sky-view LUT for a camera at radius `r` inside the atmosphere: view zenith
 /// cosine `mu` and cosine of the azimuth from the sun `cos_phi` → (u, v). The latitude is
 /// non-linear (square-root crowding toward the horizon, which sits exactly at v = ½) and the
 /// azimuth crowds toward the sun (u = 0). `size` is the table's (width, height) in texels.
-pub fn sky_view_uv_from_mu_cos_phi(bottom_radius: Length, r: Length, mu: Number, cos_phi: Number, size: (usize, usize)) -> (Number, Number) {
+pub fn sky_view_uv_from_mu_cos_phi(
+    bottom_radius: Length,
+    r: Length,
+    mu: Number,
+    cos_phi: Number,
+    size: (usize, usize),
+) -> (Number, Number) {
     let v_horizon = (r * r - bottom_radius * bottom_radius).max(0.0).sqrt();
     let beta = (v_horizon / r).clamp(-1.0, 1.0).acos();
     let zenith_horizon_angle = std::f64::consts::PI - beta;
@@ -113,7 +154,9 @@ pub fn sky_view_uv_from_mu_cos_phi(bottom_radius: Length, r: Length, mu: Number,
         let c = 1.0 - (1.0 - theta / zenith_horizon_angle).max(0.0).sqrt();
         0.5 * c
     } else {
-        let c = ((theta - zenith_horizon_angle) / beta.max(1e-12)).clamp(0.0, 1.0).sqrt();
+        let c = ((theta - zenith_horizon_angle) / beta.max(1e-12))
+            .clamp(0.0, 1.0)
+            .sqrt();
         0.5 + 0.5 * c
     };
     let x = (0.5 - 0.5 * cos_phi).clamp(0.0, 1.0).sqrt();
@@ -124,7 +167,13 @@ pub fn sky_view_uv_from_mu_cos_phi(bottom_radius: Length, r: Length, mu: Number,
 }
 
 /// Inverse of `sky_view_uv_from_mu_cos_phi`.
-pub fn mu_cos_phi_from_sky_view_uv(bottom_radius: Length, r: Length, u: Number, v: Number, size: (usize, usize)) -> (Number, Number) {
+pub fn mu_cos_phi_from_sky_view_uv(
+    bottom_radius: Length,
+    r: Length,
+    u: Number,
+    v: Number,
+    size: (usize, usize),
+) -> (Number, Number) {
     let x = unit_range_from_texture_coord(u, size.0).clamp(0.0, 1.0);
     let y = unit_range_from_texture_coord(v, size.1).clamp(0.0, 1.0);
     let v_horizon = (r * r - bottom_radius * bottom_radius).max(0.0).sqrt();
@@ -150,19 +199,30 @@ pub struct Table2 {
 
 impl Table2 {
     pub fn new(width: usize, height: usize) -> Self {
-        Self { width, height, data: vec![crate::units::Spectrum::ZERO; width * height] }
+        Self {
+            width,
+            height,
+            data: vec![crate::units::Spectrum::ZERO; width * height],
+        }
     }
 
     /// Build by evaluating `f(u, v)` at every texel centre, in parallel over rows.
-    pub fn from_fn(width: usize, height: usize, f: impl Fn(f64, f64) -> crate::units::Spectrum + Sync) -> Self {
+    pub fn from_fn(
+        width: usize,
+        height: usize,
+        f: impl Fn(f64, f64) -> crate::units::Spectrum + Sync,
+    ) -> Self {
         use rayon::prelude::*;
         let mut t = Self::new(width, height);
-        t.data.par_chunks_mut(width).enumerate().for_each(|(j, row)| {
-            let v = (j as f64 + 0.5) / height as f64;
-            for (i, texel) in row.iter_mut().enumerate() {
-                *texel = f((i as f64 + 0.5) / width as f64, v);
-            }
-        });
+        t.data
+            .par_chunks_mut(width)
+            .enumerate()
+            .for_each(|(j, row)| {
+                let v = (j as f64 + 0.5) / height as f64;
+                for (i, texel) in row.iter_mut().enumerate() {
+                    *texel = f((i as f64 + 0.5) / width as f64, v);
+                }
+            });
         t
     }
 
@@ -177,7 +237,8 @@ impl Table2 {
         let (x1, y1) = ((x0 + 1).min(self.width - 1), (y0 + 1).min(v_rows.1));
         let (fx, fy) = (x - x0 as f64, y - y0 as f64);
         let at = |i: usize, j: usize| self.data[j * self.width + i];
-        (at(x0, y0) * (1.0 - fx) + at(x1, y0) * fx) * (1.0 - fy) + (at(x0, y1) * (1.0 - fx) + at(x1, y1) * fx) * fy
+        (at(x0, y0) * (1.0 - fx) + at(x1, y0) * fx) * (1.0 - fy)
+            + (at(x0, y1) * (1.0 - fx) + at(x1, y1) * fx) * fy
     }
 
     #[inline]
@@ -198,7 +259,14 @@ mod tests {
     #[test]
     fn transmittance_mapping_round_trips() {
         // (At r = top every upward ray has length 0: the mapping is degenerate there by design.)
-        for &(r, mu) in &[(RB, 0.0), (RB + 1.0, 1.0), (RB + 30.0 * KM, -0.05), (RT, -0.3), (RT - 1.0 * KM, 0.3), (RB + 5.0 * KM, 0.999)] {
+        for &(r, mu) in &[
+            (RB, 0.0),
+            (RB + 1.0, 1.0),
+            (RB + 30.0 * KM, -0.05),
+            (RT, -0.3),
+            (RT - 1.0 * KM, 0.3),
+            (RB + 5.0 * KM, 0.999),
+        ] {
             let (u, v) = transmittance_uv_from_r_mu(RB, RT, r, mu);
             let (r2, mu2) = r_mu_from_transmittance_uv(RB, RT, u, v);
             // 1 mm and 1e-9: round-off of the square roots on 10⁷ m radii.
@@ -226,7 +294,10 @@ mod tests {
         for &(mu, cos_phi) in &[(0.9, 1.0), (0.01, -1.0), (-0.3, 0.2), (-0.999, 0.7)] {
             let (u, v) = sky_view_uv_from_mu_cos_phi(RB, r, mu, cos_phi, SKY_VIEW);
             let (mu2, c2) = mu_cos_phi_from_sky_view_uv(RB, r, u, v, SKY_VIEW);
-            assert!((mu - mu2).abs() < 1e-9 && (cos_phi - c2).abs() < 1e-9, "{mu},{cos_phi} → {mu2},{c2}");
+            assert!(
+                (mu - mu2).abs() < 1e-9 && (cos_phi - c2).abs() < 1e-9,
+                "{mu},{cos_phi} → {mu2},{c2}"
+            );
         }
         let horizon_mu = -((r * r - RB * RB).sqrt() / r);
         let (_, v) = sky_view_uv_from_mu_cos_phi(RB, r, horizon_mu, 0.0, SKY_VIEW);

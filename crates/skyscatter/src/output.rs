@@ -23,10 +23,22 @@ pub enum Format {
 
 impl Format {
     pub fn from_path(path: &Path) -> Result<Self, Error> {
-        match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
+        match path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase)
+            .as_deref()
+        {
             Some("png") => Ok(Format::Png),
             Some("exr") => Ok(Format::Exr),
-            other => Err(Error::invalid("--output", path.display(), format!("a .png or .exr file (got extension {:?})", other.unwrap_or("")))),
+            other => Err(Error::invalid(
+                "--output",
+                path.display(),
+                format!(
+                    "a .png or .exr file (got extension {:?})",
+                    other.unwrap_or("")
+                ),
+            )),
         }
     }
 }
@@ -40,14 +52,34 @@ pub struct AtomicFile {
 
 impl AtomicFile {
     pub fn new(dest: &Path) -> Result<Self, Error> {
-        let dir = dest.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        let dir = dest
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
         if !dir.is_dir() {
-            return Err(Error::invalid("--output", dest.display(), format!("a path in an existing folder ({} does not exist)", dir.display())));
+            return Err(Error::invalid(
+                "--output",
+                dest.display(),
+                format!(
+                    "a path in an existing folder ({} does not exist)",
+                    dir.display()
+                ),
+            ));
         }
-        let name = dest.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-        let ext = dest.extension().map(|e| e.to_string_lossy().into_owned()).unwrap_or_default();
+        let name = dest
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let ext = dest
+            .extension()
+            .map(|e| e.to_string_lossy().into_owned())
+            .unwrap_or_default();
         let temp = dir.join(format!(".{name}.{}.partial.{ext}", std::process::id()));
-        Ok(Self { temp, dest: dest.to_path_buf(), done: false })
+        Ok(Self {
+            temp,
+            dest: dest.to_path_buf(),
+            done: false,
+        })
     }
 
     pub fn path(&self) -> &Path {
@@ -55,7 +87,10 @@ impl AtomicFile {
     }
 
     pub fn persist(mut self) -> Result<(), Error> {
-        std::fs::rename(&self.temp, &self.dest).map_err(|e| Error::Io { path: self.dest.display().to_string(), source: e })?;
+        std::fs::rename(&self.temp, &self.dest).map_err(|e| Error::Io {
+            path: self.dest.display().to_string(),
+            source: e,
+        })?;
         self.done = true;
         Ok(())
     }
@@ -87,7 +122,13 @@ pub fn write_image(
     file.persist()
 }
 
-fn write_png(renderer: &Renderer, tone_map: ToneMap, temp: &Path, cancel: &AtomicBool, progress: &(dyn Fn(u64) + Sync)) -> Result<(), Error> {
+fn write_png(
+    renderer: &Renderer,
+    tone_map: ToneMap,
+    temp: &Path,
+    cancel: &AtomicBool,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<(), Error> {
     let (w, h) = (renderer.rig.width, renderer.rig.height);
     let mut bytes = Vec::with_capacity(w as usize * h as usize * 3);
     let mut y = 0;
@@ -99,21 +140,37 @@ fn write_png(renderer: &Renderer, tone_map: ToneMap, temp: &Path, cancel: &Atomi
         progress(y1 as u64);
         y = y1;
     }
-    image::save_buffer_with_format(temp, &bytes, w, h, image::ColorType::Rgb8, image::ImageFormat::Png)
-        .map_err(|e| Error::Output(format!("{}: {e}", temp.display())))
+    image::save_buffer_with_format(
+        temp,
+        &bytes,
+        w,
+        h,
+        image::ColorType::Rgb8,
+        image::ImageFormat::Png,
+    )
+    .map_err(|e| Error::Output(format!("{}: {e}", temp.display())))
 }
 
 /// Streams strips to the EXR encoder: the encoder asks for pixels roughly in line order, and a
 /// strip is rendered (in parallel) the first time one of its pixels is asked for. Only a few
 /// strips are held at once, so memory stays flat at any image size.
-fn write_exr(renderer: &Renderer, temp: &Path, unit: &str, cancel: &AtomicBool, progress: &(dyn Fn(u64) + Sync)) -> Result<(), Error> {
+fn write_exr(
+    renderer: &Renderer,
+    temp: &Path,
+    unit: &str,
+    cancel: &AtomicBool,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<(), Error> {
     use exr::prelude::*;
     let (w, h) = (renderer.rig.width, renderer.rig.height);
     struct Strips {
         cached: Vec<(u32, std::sync::Arc<Vec<[f32; 3]>>)>,
         error: Option<crate::Error>,
     }
-    let strips = Mutex::new(Strips { cached: Vec::new(), error: None });
+    let strips = Mutex::new(Strips {
+        cached: Vec::new(),
+        error: None,
+    });
     let fetch = |strip: u32| -> Option<std::sync::Arc<Vec<[f32; 3]>>> {
         let mut s = strips.lock().expect("strip cache");
         if let Some((_, data)) = s.cached.iter().find(|(k, _)| *k == strip) {
@@ -166,12 +223,27 @@ fn write_exr(renderer: &Renderer, temp: &Path, unit: &str, cancel: &AtomicBool, 
     };
     let mut attributes = LayerAttributes::named("radiance");
     attributes.software_name = Some(Text::from("skyscatter"));
-    attributes.other.insert(Text::from("radianceUnit"), exr::meta::attribute::AttributeValue::Text(Text::from(unit)));
+    attributes.other.insert(
+        Text::from("radianceUnit"),
+        exr::meta::attribute::AttributeValue::Text(Text::from(unit)),
+    );
     // PIZ: lossless for 32-bit floats, half the size of uncompressed and several times faster to
     // encode than ZIP (deflate was a quarter of a 2048×1024 render's time).
-    let encoding = Encoding { compression: Compression::PIZ, blocks: Blocks::ScanLines, line_order: LineOrder::Increasing };
-    let layer = Layer::new((w as usize, h as usize), attributes, encoding, SpecificChannels::rgb(pixels));
-    Image::from_layer(layer).write().to_file(temp).map_err(|e| crate::Error::Output(format!("{}: {e}", temp.display())))?;
+    let encoding = Encoding {
+        compression: Compression::PIZ,
+        blocks: Blocks::ScanLines,
+        line_order: LineOrder::Increasing,
+    };
+    let layer = Layer::new(
+        (w as usize, h as usize),
+        attributes,
+        encoding,
+        SpecificChannels::rgb(pixels),
+    );
+    Image::from_layer(layer)
+        .write()
+        .to_file(temp)
+        .map_err(|e| crate::Error::Output(format!("{}: {e}", temp.display())))?;
     if let Some(e) = strips.into_inner().expect("strip cache").error {
         return Err(e);
     }
@@ -181,6 +253,9 @@ fn write_exr(renderer: &Renderer, temp: &Path, unit: &str, cancel: &AtomicBool, 
 /// Write text atomically (the JSON sidecar).
 pub fn write_text(path: &Path, text: &str) -> Result<(), Error> {
     let file = AtomicFile::new(path)?;
-    std::fs::write(file.path(), text).map_err(|e| Error::Io { path: path.display().to_string(), source: e })?;
+    std::fs::write(file.path(), text).map_err(|e| Error::Io {
+        path: path.display().to_string(),
+        source: e,
+    })?;
     file.persist()
 }

@@ -14,7 +14,9 @@
 
 use crate::bodies::{body_light_transmittance, filter_light_through_atmospheres};
 use crate::geometry::{ray_sphere_first_hit, ray_sphere_segment};
-use crate::multiple_scattering::{approximate_multiple_scattering, integrate_step, march_steps, AtmosphereTables};
+use crate::multiple_scattering::{
+    approximate_multiple_scattering, integrate_step, march_steps, AtmosphereTables,
+};
 use crate::scene::{MultipleScatteringMode, ResolvedSun, Scene};
 use crate::transmittance::beer_lambert;
 use crate::units::{Direction, Length, Position, RadianceSpectrum, Spectrum, PI};
@@ -32,12 +34,18 @@ pub struct LightSource {
 
 impl LightSource {
     fn from_resolved(s: &ResolvedSun) -> Self {
-        Self { direction: s.direction, angular_radius: s.angular_radius, irradiance: s.sun.irradiance, position: s.sun.position_m }
+        Self {
+            direction: s.direction,
+            angular_radius: s.angular_radius,
+            irradiance: s.sun.irradiance,
+            position: s.sun.position_m,
+        }
     }
 
     #[inline]
     pub fn direction_from(&self, x: Position) -> Direction {
-        self.position.map_or(self.direction, |p| (p - x).normalize())
+        self.position
+            .map_or(self.direction, |p| (p - x).normalize())
     }
 
     /// Radiance of the uniform disc: E / Ω with Ω = 2π(1 − cos α). units: irradiance sr⁻¹.
@@ -73,9 +81,25 @@ impl Context {
     /// Validate the scene and precompute each atmosphere's tables.
     pub fn new(scene: Scene) -> Result<Self, Error> {
         scene.validate()?;
-        let lights = scene.resolved_suns().iter().map(LightSource::from_resolved).collect();
-        let tables = scene.bodies.iter().map(|b| b.atmosphere.as_ref().map(|a| AtmosphereTables::build(a, b.albedo))).collect();
-        Ok(Self { scene, lights, tables })
+        let lights = scene
+            .resolved_suns()
+            .iter()
+            .map(LightSource::from_resolved)
+            .collect();
+        let tables = scene
+            .bodies
+            .iter()
+            .map(|b| {
+                b.atmosphere
+                    .as_ref()
+                    .map(|a| AtmosphereTables::build(a, b.albedo))
+            })
+            .collect();
+        Ok(Self {
+            scene,
+            lights,
+            tables,
+        })
     }
 
     /// Tables built elsewhere (e.g. with another ground albedo) can be swapped in.
@@ -114,14 +138,26 @@ impl Context {
             })
             .collect();
         segments.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let mut sample = RaySample { transmittance: Spectrum::ONE, ..Default::default() };
+        let mut sample = RaySample {
+            transmittance: Spectrum::ONE,
+            ..Default::default()
+        };
         for (t0, t1, i) in segments {
-            let (l, t) = self.in_scattering(i, origin + dir * t0, dir, t1 - t0, &self.lights, self.scene.render.view_steps as usize);
+            let (l, t) = self.in_scattering(
+                i,
+                origin + dir * t0,
+                dir,
+                t1 - t0,
+                &self.lights,
+                self.scene.render.view_steps as usize,
+            );
             sample.diffuse += sample.transmittance * l;
             sample.transmittance *= t;
         }
         match hit {
-            Some((t, i)) => sample.diffuse += sample.transmittance * self.surface_radiance(i, origin + dir * t),
+            Some((t, i)) => {
+                sample.diffuse += sample.transmittance * self.surface_radiance(i, origin + dir * t)
+            }
             None => {
                 if self.scene.render.sun_disc {
                     for light in &self.lights {
@@ -137,14 +173,28 @@ impl Context {
 
     /// March the view ray from `start` (scene frame) for `length` inside body `i`'s atmosphere in
     /// `steps` steps: (in-scattered radiance, transmittance).
-    pub fn in_scattering(&self, i: usize, start: Position, dir: Direction, length: Length, lights: &[LightSource], steps: usize) -> (Spectrum, Spectrum) {
+    pub fn in_scattering(
+        &self,
+        i: usize,
+        start: Position,
+        dir: Direction,
+        length: Length,
+        lights: &[LightSource],
+        steps: usize,
+    ) -> (Spectrum, Spectrum) {
         let body = &self.scene.bodies[i];
-        let atmosphere = body.atmosphere.as_ref().expect("segment of a body with an atmosphere");
+        let atmosphere = body
+            .atmosphere
+            .as_ref()
+            .expect("segment of a body with an atmosphere");
         let own_tables = self.tables[i].as_ref();
         let light_tables = self.tables_for_light();
         let mode = self.scene.render.multiple_scattering;
         let single_body = self.scene.bodies.len() == 1;
-        let phases: Vec<Vec<Spectrum>> = lights.iter().map(|l| atmosphere.phase_values(dir.dot(l.direction))).collect();
+        let phases: Vec<Vec<Spectrum>> = lights
+            .iter()
+            .map(|l| atmosphere.phase_values(dir.dot(l.direction)))
+            .collect();
         let rel0 = start - body.centre_m;
         let mut radiance = Spectrum::ZERO;
         let mut throughput = Spectrum::ONE;
@@ -159,22 +209,43 @@ impl Context {
                 let medium = atmosphere.sample(altitude, phase);
                 sigma_t = medium.sigma_t;
                 let omega_s = light.direction_from(p);
-                let own = body_light_transmittance(body, light_tables.get(i).and_then(|t| t.as_ref()), p, omega_s, light.angular_radius);
+                let own = body_light_transmittance(
+                    body,
+                    light_tables.get(i).and_then(|t| t.as_ref()),
+                    p,
+                    omega_s,
+                    light.angular_radius,
+                );
                 let others = if single_body {
                     Spectrum::ONE
                 } else {
-                    filter_light_through_atmospheres(&self.scene.bodies, light_tables, p, omega_s, light.angular_radius, Some(i))
+                    filter_light_through_atmospheres(
+                        &self.scene.bodies,
+                        light_tables,
+                        p,
+                        omega_s,
+                        light.angular_radius,
+                        Some(i),
+                    )
                 };
                 let t_light = own * others;
                 let mut s = medium.sigma_s_phase * t_light;
                 match mode {
                     MultipleScatteringMode::None => {}
                     MultipleScatteringMode::Approx => {
-                        s += approximate_multiple_scattering(&atmosphere.approximate_multiple_scattering, atmosphere, altitude, medium.sigma_s, t_light)
+                        s += approximate_multiple_scattering(
+                            &atmosphere.approximate_multiple_scattering,
+                            atmosphere,
+                            altitude,
+                            medium.sigma_s,
+                            t_light,
+                        )
                     }
                     MultipleScatteringMode::Lut => {
                         if let Some(tables) = own_tables {
-                            s += medium.sigma_s * tables.multiple_scattering(r, rel.dot(omega_s) / r) * others;
+                            s += medium.sigma_s
+                                * tables.multiple_scattering(r, rel.dot(omega_s) / r)
+                                * others;
                         }
                     }
                 }
@@ -205,11 +276,24 @@ impl Context {
             let others = if self.scene.bodies.len() == 1 {
                 Spectrum::ONE
             } else {
-                filter_light_through_atmospheres(&self.scene.bodies, light_tables, q, omega_s, light.angular_radius, Some(i))
+                filter_light_through_atmospheres(
+                    &self.scene.bodies,
+                    light_tables,
+                    q,
+                    omega_s,
+                    light.angular_radius,
+                    Some(i),
+                )
             };
             let mut received = Spectrum::ZERO;
             if cos > 0.0 {
-                let own = body_light_transmittance(body, light_tables.get(i).and_then(|t| t.as_ref()), q, omega_s, light.angular_radius);
+                let own = body_light_transmittance(
+                    body,
+                    light_tables.get(i).and_then(|t| t.as_ref()),
+                    q,
+                    omega_s,
+                    light.angular_radius,
+                );
                 received += own * cos;
             }
             if let Some(tables) = &self.tables[i] {

@@ -1,0 +1,11 @@
+#!/usr/bin/env bash
+# Render the README's preset pictures with the tool itself.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cargo build --release -q
+bin=target/release/skyscatter
+for p in $($bin presets | awk '{print $1}'); do
+  $bin render --preset "$p" --width 480 --height 270 --quiet -o "docs/presets/$p.png"
+done
+$bin render --preset earth --camera equirect --width 512 --sun-elevation 25 --quiet -o docs/presets/earth-equirect.png
+$bin render --preset earth --camera fisheye --width 320 --height 320 --view-elevation 90 --sun-elevation 30 --quiet -o docs/presets/earth-fisheye.png

@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# Install what the tests need on a fresh Debian machine, then run every test.
+#   - mesa-vulkan-drivers: software Vulkan (lavapipe) for the GPU tests;
+#   - the wasm32 target, wasm-bindgen-cli and chromium: the web viewer and its browser tests.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+need_apt=()
+[ -e /usr/share/vulkan/icd.d/lvp_icd.x86_64.json ] || need_apt+=(mesa-vulkan-drivers libvulkan1)
+if [ -d crates/skyscatter-web ]; then
+  command -v chromium >/dev/null || need_apt+=(chromium)
+fi
+if [ ${#need_apt[@]} -gt 0 ]; then
+  echo "installing: ${need_apt[*]}"
+  if [ "$(id -u)" = 0 ]; then SUDO=""; else SUDO="sudo"; fi
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${need_apt[@]}" >/dev/null
+fi
+
+# The web viewer's wasm build, when the crate exists (scripts/build-web.sh installs its tools).
+if [ -d crates/skyscatter-web ]; then
+  scripts/build-web.sh
+fi
+
+cargo test --release --workspace
+if [ -d crates/skyscatter-web/tests ]; then
+  (cd crates/skyscatter-web/tests && npm ci --no-audit --no-fund --silent && node --test)
+fi
