@@ -2,8 +2,7 @@
 
 use crate::cli::BenchArgs;
 use skyscatter::multiple_scattering::{
-    build_ground_irradiance, build_multiple_scattering_lut, build_transmittance_lut,
-    AtmosphereTables,
+    build_ground_irradiance, build_multiple_scattering_lut, build_transmittance_lut, AtmosphereTables,
 };
 use skyscatter::render::{CameraRig, Renderer};
 use skyscatter::scene::{CameraModel, RenderPath};
@@ -25,10 +24,8 @@ fn march_rays_per_second(ctx: &Context, rays: u32, threads: usize) -> Result<f64
     let side = (rays as f64).sqrt().ceil() as u32;
     (rig.width, rig.height) = (side, side);
     let renderer = Renderer::new(ctx, rig)?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| Error::Output(e.to_string()))?;
+    let pool =
+        rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| Error::Output(e.to_string()))?;
     let cancel = AtomicBool::new(false);
     let (r, seconds) = time(|| pool.install(|| renderer.render_rows(0, side, &cancel)));
     r?;
@@ -41,10 +38,7 @@ pub fn run(a: BenchArgs) -> Result<(), Error> {
     let mut scene = presets::scene("earth")?;
     scene.render.path = RenderPath::March;
     let ctx = Context::new(scene.clone())?;
-    let atmosphere = ctx.scene.bodies[0]
-        .atmosphere
-        .clone()
-        .expect("earth has air");
+    let atmosphere = ctx.scene.bodies[0].atmosphere.clone().expect("earth has air");
     let albedo = ctx.scene.bodies[0].albedo;
     let (transmittance, t_transmittance) = time(|| build_transmittance_lut(&atmosphere));
     let tables = ctx.tables[0].clone().expect("tables");
@@ -83,32 +77,13 @@ pub fn run(a: BenchArgs) -> Result<(), Error> {
     } else {
         println!("skyscatter bench (earth preset, CPU, double precision)");
         println!("  ray march, 1 thread      {:>12.0} rays/s", one);
-        println!(
-            "  ray march, 2 threads     {:>12.0} rays/s  ({:.2}× one thread)",
-            two,
-            two / one
-        );
-        println!(
-            "  transmittance LUT        {:>9.1} ms  (256×64)",
-            t_transmittance * 1e3
-        );
+        println!("  ray march, 2 threads     {:>12.0} rays/s  ({:.2}× one thread)", two, two / one);
+        println!("  transmittance LUT        {:>9.1} ms  (256×64)", t_transmittance * 1e3);
         println!("  multiple-scattering LUT  {:>9.1} ms  (32×32)", t_ms * 1e3);
-        println!(
-            "  ground sky irradiance    {:>9.1} ms  (64 μ_s)",
-            t_ground * 1e3
-        );
-        println!(
-            "  all atmosphere tables    {:>9.1} ms  (transmittance, sky, MS, sky again)",
-            t_all * 1e3
-        );
-        println!(
-            "  sky-view LUT             {:>9.1} ms  (192×108, 32 steps)",
-            t_sky_view * 1e3
-        );
-        println!(
-            "  2048×1024 equirect       {:>9.1} ms  (from the sky-view LUT)",
-            t_equirect * 1e3
-        );
+        println!("  ground sky irradiance    {:>9.1} ms  (64 μ_s)", t_ground * 1e3);
+        println!("  all atmosphere tables    {:>9.1} ms  (transmittance, sky, MS, sky again)", t_all * 1e3);
+        println!("  sky-view LUT             {:>9.1} ms  (192×108, 32 steps)", t_sky_view * 1e3);
+        println!("  2048×1024 equirect       {:>9.1} ms  (from the sky-view LUT)", t_equirect * 1e3);
     }
     Ok(())
 }

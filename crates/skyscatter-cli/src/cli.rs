@@ -6,11 +6,7 @@ use skyscatter::{presets, Error, Scene};
 use std::path::PathBuf;
 
 #[derive(Parser)]
-#[command(
-    name = "skyscatter",
-    version,
-    about = "Physically based atmospheric scattering renderer"
-)]
+#[command(name = "skyscatter", version, about = "Physically based atmospheric scattering renderer")]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
@@ -50,6 +46,8 @@ pub enum MsArg {
     None,
     Approx,
     Lut,
+    /// Converged: single scattering by march plus higher orders by a seeded path tracer.
+    Reference,
 }
 
 impl From<MsArg> for MultipleScatteringMode {
@@ -58,6 +56,7 @@ impl From<MsArg> for MultipleScatteringMode {
             MsArg::None => Self::None,
             MsArg::Approx => Self::Approx,
             MsArg::Lut => Self::Lut,
+            MsArg::Reference => Self::Reference,
         }
     }
 }
@@ -199,20 +198,15 @@ pub fn presets(a: PresetsArgs) -> Result<(), Error> {
 pub fn load_scene(a: &SceneArgs, default_preset: &str) -> Result<Scene, Error> {
     let (mut doc, origin) = match (&a.preset, &a.scene) {
         (_, Some(path)) => {
-            let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
-                path: path.display().to_string(),
-                source: e,
-            })?;
+            let text =
+                std::fs::read_to_string(path).map_err(|e| Error::Io { path: path.display().to_string(), source: e })?;
             let origin = path.display().to_string();
             // Parse errors carry line and column.
             Scene::from_toml(&text, &origin)?;
             (text.parse::<toml::Value>().expect("parsed above"), origin)
         }
         (Some(name), None) => (presets::document(name)?, format!("preset {name}")),
-        (None, None) => (
-            presets::document(default_preset)?,
-            format!("preset {default_preset}"),
-        ),
+        (None, None) => (presets::document(default_preset)?, format!("preset {default_preset}")),
     };
     for o in &a.overrides {
         apply_override(&mut doc, o)?;
@@ -248,11 +242,9 @@ pub fn progress_bar(total: u64, quiet: bool, what: &str) -> indicatif::ProgressB
     }
     let bar = indicatif::ProgressBar::new(total);
     bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{msg} [{bar:40}] {pos}/{len} {elapsed}/{duration}",
-        )
-        .expect("template")
-        .progress_chars("=> "),
+        indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} {elapsed}/{duration}")
+            .expect("template")
+            .progress_chars("=> "),
     );
     bar.set_message(what.to_string());
     bar

@@ -28,10 +28,7 @@ fn main() -> ExitCode {
             }
             // One line: clap's first line names the flag, the value and what is valid.
             let text = e.render().to_string();
-            let first = text
-                .lines()
-                .find(|l| !l.trim().is_empty())
-                .unwrap_or("invalid arguments");
+            let first = text.lines().find(|l| !l.trim().is_empty()).unwrap_or("invalid arguments");
             eprintln!("skyscatter: {}", first.trim_start_matches("error: "));
             return ExitCode::from(2);
         }

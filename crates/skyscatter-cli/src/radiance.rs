@@ -23,53 +23,31 @@ pub struct Rays {
 
 pub fn parse_rays(text: &str, origin: &str) -> Result<Rays, Error> {
     let mut lines = text.lines().filter(|l| !l.trim().is_empty());
-    let header = lines
-        .next()
-        .ok_or_else(|| Error::invalid("--rays", origin, "a CSV with header ox,oy,oz,dx,dy,dz"))?;
+    let header = lines.next().ok_or_else(|| Error::invalid("--rays", origin, "a CSV with header ox,oy,oz,dx,dy,dz"))?;
     let names: Vec<&str> = header.split(',').map(str::trim).collect();
     let mut index = [0usize; 6];
     for (k, c) in COLUMNS.iter().enumerate() {
         index[k] = names.iter().position(|n| n == c).ok_or_else(|| {
-            Error::invalid(
-                format!("{origin}: column {c}"),
-                "missing",
-                "a header with ox,oy,oz,dx,dy,dz",
-            )
+            Error::invalid(format!("{origin}: column {c}"), "missing", "a header with ox,oy,oz,dx,dy,dz")
         })?;
     }
-    let mut out = Rays {
-        header: header.to_string(),
-        lines: Vec::new(),
-        rays: Vec::new(),
-    };
+    let mut out = Rays { header: header.to_string(), lines: Vec::new(), rays: Vec::new() };
     for (n, line) in lines.enumerate() {
         let fields: Vec<&str> = line.split(',').map(str::trim).collect();
         let mut v = [0f64; 6];
         for k in 0..6 {
             let raw = fields.get(index[k]).copied().unwrap_or("");
-            v[k] = raw
-                .parse()
-                .ok()
-                .filter(|x: &f64| x.is_finite())
-                .ok_or_else(|| {
-                    Error::invalid(
-                        format!("{origin}:{}: {}", n + 2, COLUMNS[k]),
-                        raw,
-                        "a finite number",
-                    )
+            v[k] =
+                raw.parse().ok().filter(|x: &f64| x.is_finite()).ok_or_else(|| {
+                    Error::invalid(format!("{origin}:{}: {}", n + 2, COLUMNS[k]), raw, "a finite number")
                 })?;
         }
         let d = Direction::new(v[3], v[4], v[5]);
         if d.length() < 1e-12 {
-            return Err(Error::invalid(
-                format!("{origin}:{}: dx,dy,dz", n + 2),
-                "0,0,0",
-                "a non-zero direction",
-            ));
+            return Err(Error::invalid(format!("{origin}:{}: dx,dy,dz", n + 2), "0,0,0", "a non-zero direction"));
         }
         out.lines.push(line.to_string());
-        out.rays
-            .push((Position::new(v[0], v[1], v[2]), d.normalize()));
+        out.rays.push((Position::new(v[0], v[1], v[2]), d.normalize()));
     }
     Ok(out)
 }
@@ -77,28 +55,18 @@ pub fn parse_rays(text: &str, origin: &str) -> Result<Rays, Error> {
 pub fn run(a: RadianceArgs) -> Result<(), Error> {
     let mut scene = load_scene(&a.scene, "earth-reference")?;
     if let Some(w) = &a.wavelengths {
-        let same = w.len() == 3
-            && w.iter()
-                .zip(scene.wavelengths_nm)
-                .all(|(x, y)| (x - y).abs() < 1e-9);
+        let same = w.len() == 3 && w.iter().zip(scene.wavelengths_nm).all(|(x, y)| (x - y).abs() < 1e-9);
         if !same {
             return Err(Error::invalid(
                 "--wavelengths",
-                w.iter()
-                    .map(|x| x.to_string())
-                    .collect::<Vec<_>>()
-                    .join(","),
+                w.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(","),
                 format!("the scene's channel wavelengths {:?}", scene.wavelengths_nm),
             ));
         }
     }
     if let Some(albedo) = a.ground_albedo {
         if !(0.0..=1.0).contains(&albedo) {
-            return Err(Error::invalid(
-                "--ground-albedo",
-                albedo,
-                "an albedo in [0, 1]",
-            ));
+            return Err(Error::invalid("--ground-albedo", albedo, "an albedo in [0, 1]"));
         }
         for b in &mut scene.bodies {
             b.albedo = Spectrum::splat(albedo);
@@ -113,21 +81,13 @@ pub fn run(a: RadianceArgs) -> Result<(), Error> {
         (Some(d), _) => {
             let d = Direction::new(d[0], d[1], d[2]);
             if !(d.length() > 0.0 && d.is_finite()) {
-                return Err(Error::invalid(
-                    "--sun-direction",
-                    format!("{d:?}"),
-                    "a non-zero vector",
-                ));
+                return Err(Error::invalid("--sun-direction", format!("{d:?}"), "a non-zero vector"));
             }
             Some(d.normalize())
         }
         (None, Some(z)) => {
             if !(0.0..=180.0).contains(&z) {
-                return Err(Error::invalid(
-                    "--sun-zenith",
-                    z,
-                    "an angle in [0, 180] degrees",
-                ));
+                return Err(Error::invalid("--sun-zenith", z, "an angle in [0, 180] degrees"));
             }
             Some(Direction::new((z * DEG).sin(), 0.0, (z * DEG).cos()))
         }
@@ -135,19 +95,10 @@ pub fn run(a: RadianceArgs) -> Result<(), Error> {
     };
     let text = if a.rays.as_os_str() == "-" {
         let mut s = String::new();
-        std::io::stdin()
-            .lock()
-            .read_to_string(&mut s)
-            .map_err(|e| Error::Io {
-                path: "stdin".into(),
-                source: e,
-            })?;
+        std::io::stdin().lock().read_to_string(&mut s).map_err(|e| Error::Io { path: "stdin".into(), source: e })?;
         s
     } else {
-        std::fs::read_to_string(&a.rays).map_err(|e| Error::Io {
-            path: a.rays.display().to_string(),
-            source: e,
-        })?
+        std::fs::read_to_string(&a.rays).map_err(|e| Error::Io { path: a.rays.display().to_string(), source: e })?
     };
     let rays = parse_rays(&text, &a.rays.display().to_string())?;
     let ctx = Context::new(scene)?;
@@ -165,16 +116,8 @@ pub fn run(a: RadianceArgs) -> Result<(), Error> {
     let ctx = ctx.with_lights(lights);
     let values = sample(&ctx, &rays.rays, a.quiet)?;
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
-    let wl: Vec<String> = ctx
-        .scene
-        .wavelengths_nm
-        .iter()
-        .map(|w| format!("L_{}", format_nm(*w)))
-        .collect();
-    let io = |e| Error::Io {
-        path: "stdout".into(),
-        source: e,
-    };
+    let wl: Vec<String> = ctx.scene.wavelengths_nm.iter().map(|w| format!("L_{}", format_nm(*w))).collect();
+    let io = |e| Error::Io { path: "stdout".into(), source: e };
     writeln!(out, "{},{}", rays.header, wl.join(",")).map_err(io)?;
     for (line, l) in rays.lines.iter().zip(values) {
         writeln!(out, "{line},{:.9e},{:.9e},{:.9e}", l.x, l.y, l.z).map_err(io)?;
@@ -192,11 +135,7 @@ fn format_nm(w: f64) -> String {
 
 /// Diffuse radiance along each ray. Origins within 1 mm of a body's surface are put on it
 /// (1 mm above, so an upward ray starts in the air).
-pub fn sample(
-    ctx: &Context,
-    rays: &[(Position, Direction)],
-    quiet: bool,
-) -> Result<Vec<Spectrum>, Error> {
+pub fn sample(ctx: &Context, rays: &[(Position, Direction)], quiet: bool) -> Result<Vec<Spectrum>, Error> {
     let bar = progress_bar(rays.len() as u64, quiet || rays.len() < 2000, "radiance");
     let out: Result<Vec<Spectrum>, Error> = rays
         .par_iter()
@@ -204,14 +143,7 @@ pub fn sample(
             if CANCEL.load(Ordering::Relaxed) {
                 return Err(Error::Interrupted);
             }
-            let mut o = o;
-            for b in &ctx.scene.bodies {
-                let rel = o - b.centre_m;
-                let h = rel.length() - b.radius_m;
-                if h.abs() <= 1e-3 {
-                    o = b.centre_m + rel.normalize() * (b.radius_m + 1e-3);
-                }
-            }
+            let o = ctx.snap_to_surface(o);
             bar.inc(1);
             Ok(ctx.radiance(o, d).diffuse)
         })

@@ -85,10 +85,7 @@ pub fn apply_flags(scene: &mut Scene, a: &RenderArgs) -> Result<(), Error> {
         sun_angles = (Some(e), Some(az));
     }
     if sun_angles.0.is_some() || sun_angles.1.is_some() {
-        let sun = scene
-            .suns
-            .first_mut()
-            .ok_or_else(|| Error::invalid("suns", "[]", "at least one sun"))?;
+        let sun = scene.suns.first_mut().ok_or_else(|| Error::invalid("suns", "[]", "at least one sun"))?;
         sun.direction = None;
         sun.position_m = None;
         if let Some(e) = sun_angles.0 {
@@ -116,14 +113,12 @@ pub fn run(a: RenderArgs) -> Result<(), Error> {
     apply_flags(&mut scene, &a)?;
     scene.validate()?;
     let start = Instant::now();
-    let ctx = Context::new(scene)?;
+    let mut ctx = Context::new(scene)?;
+    ctx.reference = skyscatter::reference::ReferenceSettings::for_pictures();
     let rig = CameraRig::from_scene(&ctx.scene);
     let renderer = Renderer::new(&ctx, rig)?;
     let bar = progress_bar(rig.height as u64, a.quiet, "render");
-    let sun_irradiance = ctx
-        .lights
-        .first()
-        .map_or(glam::DVec3::ONE, |l| l.irradiance);
+    let sun_irradiance = ctx.lights.first().map_or(glam::DVec3::ONE, |l| l.irradiance);
     let tone_map = ToneMap::new(sun_irradiance, ctx.scene.camera.exposure_ev);
     write_image(
         &renderer,

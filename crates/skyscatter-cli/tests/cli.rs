@@ -4,27 +4,15 @@ use std::path::Path;
 use std::process::{Command, Output};
 
 fn skyscatter(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_skyscatter"))
-        .args(args)
-        .output()
-        .expect("run skyscatter")
+    Command::new(env!("CARGO_BIN_EXE_skyscatter")).args(args).output().expect("run skyscatter")
 }
 
 /// A bad-input run: exit code 2, exactly one line on stderr, no panic.
 fn assert_rejected(args: &[&str], must_mention: &[&str]) {
     let out = skyscatter(args);
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(
-        out.status.code(),
-        Some(2),
-        "{args:?} exited {:?}; stderr: {stderr}",
-        out.status.code()
-    );
-    assert_eq!(
-        stderr.trim_end().lines().count(),
-        1,
-        "{args:?}: not one line: {stderr}"
-    );
+    assert_eq!(out.status.code(), Some(2), "{args:?} exited {:?}; stderr: {stderr}", out.status.code());
+    assert_eq!(stderr.trim_end().lines().count(), 1, "{args:?}: not one line: {stderr}");
     assert!(!stderr.contains("panicked"), "{args:?} panicked: {stderr}");
     for m in must_mention {
         assert!(stderr.contains(m), "{args:?}: '{m}' not in: {stderr}");
@@ -37,89 +25,32 @@ fn bad_input_is_one_clear_line_and_exit_2() {
     let out = dir.path().join("x.png");
     let o = out.to_str().unwrap();
     assert_rejected(
-        &[
-            "render",
-            "--set",
-            "bodies[0].atmosphere.constituents[1].phase.g=[1.2,0.8,0.8]",
-            "-o",
-            o,
-        ],
+        &["render", "--set", "bodies[0].atmosphere.constituents[1].phase.g=[1.2,0.8,0.8]", "-o", o],
         &["phase.g", "1.2", "(−1, 1)"],
     );
+    assert_rejected(&["render", "--set", "bodies[0].radius_m=-5", "-o", o], &["radius_m", "-5"]);
     assert_rejected(
-        &["render", "--set", "bodies[0].radius_m=-5", "-o", o],
-        &["radius_m", "-5"],
-    );
-    assert_rejected(
-        &[
-            "render",
-            "--set",
-            "bodies[0].atmosphere.top_radius_m=6000000",
-            "-o",
-            o,
-        ],
+        &["render", "--set", "bodies[0].atmosphere.top_radius_m=6000000", "-o", o],
         &["top_radius_m", "6000000"],
     );
+    assert_rejected(&["render", "--width", "0", "-o", o], &["camera.width", "0", "1 to 16384"]);
+    assert_rejected(&["render", "--width", "16384", "--height", "16384", "-o", o], &["pixels"]);
+    assert_rejected(&["render", "--preset", "venus", "-o", o], &["venus", "earth", "mars", "lunar-eclipse"]);
+    assert_rejected(&["render", "-o", dir.path().join("x.tiff").to_str().unwrap()], &["--output", ".png or .exr"]);
     assert_rejected(
-        &["render", "--width", "0", "-o", o],
-        &["camera.width", "0", "1 to 16384"],
-    );
-    assert_rejected(
-        &["render", "--width", "16384", "--height", "16384", "-o", o],
-        &["pixels"],
-    );
-    assert_rejected(
-        &["render", "--preset", "venus", "-o", o],
-        &["venus", "earth", "mars", "lunar-eclipse"],
-    );
-    assert_rejected(
-        &["render", "-o", dir.path().join("x.tiff").to_str().unwrap()],
-        &["--output", ".png or .exr"],
-    );
-    assert_rejected(
-        &[
-            "render",
-            "--camera",
-            "equirect",
-            "--view-elevation",
-            "10",
-            "-o",
-            o,
-        ],
+        &["render", "--camera", "equirect", "--view-elevation", "10", "-o", o],
         &["--view-elevation", "equirect"],
     );
-    assert_rejected(
-        &["render", "--sun-elevation", "95", "-o", o],
-        &["elevation_deg", "95"],
-    );
-    assert_rejected(
-        &["render", "--multiple-scattering", "lots", "-o", o],
-        &["lots"],
-    );
+    assert_rejected(&["render", "--sun-elevation", "95", "-o", o], &["elevation_deg", "95"]);
+    assert_rejected(&["render", "--multiple-scattering", "lots", "-o", o], &["lots"]);
     let bad_toml = dir.path().join("bad.toml");
-    std::fs::write(
-        &bad_toml,
-        "name = \"x\"\nwavelengths_nm = [680, 550\nsuns = []\n",
-    )
-    .unwrap();
-    assert_rejected(
-        &["render", "--scene", bad_toml.to_str().unwrap(), "-o", o],
-        &["bad.toml:"],
-    );
+    std::fs::write(&bad_toml, "name = \"x\"\nwavelengths_nm = [680, 550\nsuns = []\n").unwrap();
+    assert_rejected(&["render", "--scene", bad_toml.to_str().unwrap(), "-o", o], &["bad.toml:"]);
     let rays = dir.path().join("rays.csv");
     std::fs::write(&rays, "ox,oy,oz,dx,dz\n0,0,6360000,0,1\n").unwrap();
+    assert_rejected(&["radiance", "--rays", rays.to_str().unwrap()], &["dy", "missing"]);
     assert_rejected(
-        &["radiance", "--rays", rays.to_str().unwrap()],
-        &["dy", "missing"],
-    );
-    assert_rejected(
-        &[
-            "radiance",
-            "--rays",
-            rays.to_str().unwrap(),
-            "--wavelengths",
-            "500,600,700",
-        ],
+        &["radiance", "--rays", rays.to_str().unwrap(), "--wavelengths", "500,600,700"],
         &["--wavelengths", "680"],
     );
     assert!(!out.exists(), "a rejected render wrote its output");
@@ -131,19 +62,10 @@ fn failed_render_keeps_the_existing_file_and_leaves_no_partial() {
     let out = dir.path().join("sky.png");
     std::fs::write(&out, b"precious").unwrap();
     // Valid flags, invalid scene value found only when the render is set up.
-    let r = skyscatter(&[
-        "render",
-        "--set",
-        "render.view_steps=1",
-        "-o",
-        out.to_str().unwrap(),
-    ]);
+    let r = skyscatter(&["render", "--set", "render.view_steps=1", "-o", out.to_str().unwrap()]);
     assert_eq!(r.status.code(), Some(2));
     assert_eq!(std::fs::read(&out).unwrap(), b"precious");
-    let leftovers: Vec<_> = std::fs::read_dir(dir.path())
-        .unwrap()
-        .map(|e| e.unwrap().file_name())
-        .collect();
+    let leftovers: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
     assert_eq!(leftovers.len(), 1, "partial files left: {leftovers:?}");
 }
 
@@ -169,19 +91,11 @@ fn interrupted_render_leaves_no_partial_file() {
         .unwrap();
     std::thread::sleep(std::time::Duration::from_millis(1500));
     // SIGINT, as Ctrl-C sends.
-    let _ = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status();
+    let _ = Command::new("kill").args(["-INT", &child.id().to_string()]).status();
     let status = child.wait().unwrap();
-    assert!(
-        !status.success(),
-        "the render finished before it could be interrupted"
-    );
+    assert!(!status.success(), "the render finished before it could be interrupted");
     assert_eq!(std::fs::read(&out).unwrap(), b"precious");
-    let names: Vec<_> = std::fs::read_dir(dir.path())
-        .unwrap()
-        .map(|e| e.unwrap().file_name())
-        .collect();
+    let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
     assert_eq!(names.len(), 1, "partial files left: {names:?}");
 }
 
@@ -189,17 +103,8 @@ fn interrupted_render_leaves_no_partial_file() {
 fn renders_png_and_exr_with_sidecar() {
     let dir = tempfile::tempdir().unwrap();
     let png = dir.path().join("sky.png");
-    let r = skyscatter(&[
-        "render",
-        "--width",
-        "64",
-        "--height",
-        "36",
-        "--quiet",
-        "--json",
-        "-o",
-        png.to_str().unwrap(),
-    ]);
+    let r =
+        skyscatter(&["render", "--width", "64", "--height", "36", "--quiet", "--json", "-o", png.to_str().unwrap()]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let json: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
     for key in ["width", "height", "seconds", "rays_per_second", "mode"] {
@@ -209,27 +114,13 @@ fn renders_png_and_exr_with_sidecar() {
     let img = image::open(&png).unwrap().to_rgb8();
     assert_eq!(img.dimensions(), (64, 36));
     let exr = dir.path().join("pano.exr");
-    let r = skyscatter(&[
-        "render",
-        "--camera",
-        "equirect",
-        "--width",
-        "64",
-        "--quiet",
-        "-o",
-        exr.to_str().unwrap(),
-    ]);
+    let r = skyscatter(&["render", "--camera", "equirect", "--width", "64", "--quiet", "-o", exr.to_str().unwrap()]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let sidecar: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.path().join("pano.exr.json")).unwrap())
-            .unwrap();
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("pano.exr.json")).unwrap()).unwrap();
     let d = &sidecar["suns"][0]["direction"];
     // Default sun: 10° up due south (azimuth 180°): direction (0, −cos 10°, sin 10°).
-    assert!(
-        (d[2].as_f64().unwrap() - 10f64.to_radians().sin()).abs() < 1e-9
-            && d[1].as_f64().unwrap() < 0.0,
-        "{d}"
-    );
+    assert!((d[2].as_f64().unwrap() - 10f64.to_radians().sin()).abs() < 1e-9 && d[1].as_f64().unwrap() < 0.0, "{d}");
     assert!(Path::new(&exr).exists());
 }
 
@@ -237,19 +128,8 @@ fn renders_png_and_exr_with_sidecar() {
 fn presets_list_and_show() {
     let r = skyscatter(&["presets"]);
     let text = String::from_utf8_lossy(&r.stdout);
-    for name in [
-        "earth",
-        "earth-reference",
-        "seed",
-        "mars",
-        "earth-orbit",
-        "lunar-eclipse",
-        "full-moon",
-    ] {
-        assert!(
-            text.lines().any(|l| l.starts_with(name)),
-            "{name} not listed"
-        );
+    for name in ["earth", "earth-reference", "seed", "mars", "earth-orbit", "lunar-eclipse", "full-moon"] {
+        assert!(text.lines().any(|l| l.starts_with(name)), "{name} not listed");
     }
     let r = skyscatter(&["presets", "--show", "mars"]);
     assert!(String::from_utf8_lossy(&r.stdout).contains("name = \"mars\""));
@@ -259,11 +139,7 @@ fn presets_list_and_show() {
 fn radiance_reads_rays_and_writes_columns_per_wavelength() {
     let dir = tempfile::tempdir().unwrap();
     let rays = dir.path().join("rays.csv");
-    std::fs::write(
-        &rays,
-        "ox,oy,oz,dx,dy,dz\n0,0,6360000,0,0,1\n0,0,6460100,0,0,-1\n",
-    )
-    .unwrap();
+    std::fs::write(&rays, "ox,oy,oz,dx,dy,dz\n0,0,6360000,0,0,1\n0,0,6460100,0,0,-1\n").unwrap();
     let r = skyscatter(&[
         "radiance",
         "--rays",
@@ -277,13 +153,7 @@ fn radiance_reads_rays_and_writes_columns_per_wavelength() {
     let text = String::from_utf8_lossy(&r.stdout);
     let mut lines = text.lines();
     assert_eq!(lines.next().unwrap(), "ox,oy,oz,dx,dy,dz,L_680,L_550,L_440");
-    let zenith: Vec<f64> = lines
-        .next()
-        .unwrap()
-        .split(',')
-        .skip(6)
-        .map(|x| x.parse().unwrap())
-        .collect();
+    let zenith: Vec<f64> = lines.next().unwrap().split(',').skip(6).map(|x| x.parse().unwrap()).collect();
     // CDISORT's zenith sky at θ0 = 30°, black ground: 5.839e-3, 1.190e-2, 2.760e-2 sr⁻¹
     // (reference README). 5 %: the LUT mode's published accuracy band.
     for (l, r) in zenith.iter().zip([5.839e-3, 1.190e-2, 2.760e-2]) {

@@ -73,13 +73,7 @@ pub struct ApproximateMultipleScattering {
 
 impl Default for ApproximateMultipleScattering {
     fn default() -> Self {
-        Self {
-            min_scattering: 1e-9,
-            min_light_transmittance: 1e-4,
-            gain: 1.6,
-            height_exponent: 2.0,
-            light_tint: 1.0,
-        }
+        Self { min_scattering: 1e-9, min_light_transmittance: 1e-4, gain: 1.6, height_exponent: 2.0, light_tint: 1.0 }
     }
 }
 
@@ -160,37 +154,24 @@ impl Atmosphere {
     /// form per channel.
     pub fn vertical_scattering_optical_depth(&self) -> Spectrum {
         let thickness = self.thickness();
-        self.constituents
-            .iter()
-            .map(|c| Self::constituent_scattering(c) * c.density.vertical_column(thickness))
-            .sum()
+        self.constituents.iter().map(|c| Self::constituent_scattering(c) * c.density.vertical_column(thickness)).sum()
     }
 
     /// Each constituent's phase function at ν = cos θ.
     pub fn phase_values(&self, nu: Number) -> Vec<Spectrum> {
-        self.constituents
-            .iter()
-            .map(|c| c.phase.evaluate(nu))
-            .collect()
+        self.constituents.iter().map(|c| c.phase.evaluate(nu)).collect()
     }
 
     /// Check every field; `field` is the dotted path of this atmosphere in the scene.
     pub fn validate(&self, field: &str) -> Result<(), Error> {
         if !(self.bottom_radius > 0.0 && self.bottom_radius.is_finite()) {
-            return Err(Error::invalid(
-                format!("{field}.radius_m"),
-                self.bottom_radius,
-                "a positive number of metres",
-            ));
+            return Err(Error::invalid(format!("{field}.radius_m"), self.bottom_radius, "a positive number of metres"));
         }
         if !(self.top_radius > self.bottom_radius && self.top_radius.is_finite()) {
             return Err(Error::invalid(
                 format!("{field}.top_radius_m"),
                 self.top_radius,
-                format!(
-                    "a radius above the planet's radius {} m",
-                    self.bottom_radius
-                ),
+                format!("a radius above the planet's radius {} m", self.bottom_radius),
             ));
         }
         let max = crate::multiple_scattering::MAX_CONSTITUENTS;
@@ -207,20 +188,12 @@ impl Atmosphere {
             for (name, v) in [("scattering", c.scattering), ("absorption", c.absorption)] {
                 for x in v.to_array() {
                     if !(x >= 0.0 && x.is_finite()) {
-                        return Err(Error::invalid(
-                            format!("{f}.{name}"),
-                            x,
-                            "a coefficient ≥ 0 in m⁻¹",
-                        ));
+                        return Err(Error::invalid(format!("{f}.{name}"), x, "a coefficient ≥ 0 in m⁻¹"));
                     }
                 }
             }
             if !(c.strength >= 0.0 && c.strength.is_finite()) {
-                return Err(Error::invalid(
-                    format!("{f}.strength"),
-                    c.strength,
-                    "a strength ≥ 0",
-                ));
+                return Err(Error::invalid(format!("{f}.strength"), c.strength, "a strength ≥ 0"));
             }
             if let Some(g) = c.phase.asymmetry() {
                 for x in g.to_array() {

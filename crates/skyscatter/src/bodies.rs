@@ -6,15 +6,14 @@ use crate::geometry::{closest_approach, disc_overlap_fraction, ray_sphere_segmen
 use crate::multiple_scattering::AtmosphereTables;
 use crate::scene::Body;
 use crate::transmittance::{
-    atmosphere_light_transmittance, beer_lambert, optical_depth, planet_blocks_ray,
-    LIGHT_PATH_SEGMENTS,
+    atmosphere_light_transmittance, beer_lambert, optical_depth, planet_blocks_ray, LIGHT_PATH_SEGMENTS,
 };
 use crate::units::{Angle, Direction, Position, Spectrum};
 
 /// Tangent altitudes (m) below which an unblocked sun ray is handed to the exact function when
 /// refraction is on: there the bent-ray estimate can exceed the straight one (see
 /// `atmosphere_light_transmittance`). Three Earth scale heights.
-const REFRACTION_BAND: f64 = 24_000.0;
+pub const REFRACTION_BAND: f64 = 24_000.0;
 
 /// Transmittance of one body (its solid sphere and its atmosphere) for light travelling from the
 /// sun (direction `omega_s`, angular radius `alpha_s`) to `x` (scene frame).
@@ -43,12 +42,10 @@ pub fn body_light_transmittance(
         return Spectrum::ONE;
     }
     if let Some(t) = tables {
-        if d <= atmosphere.top_radius && !planet_blocks_ray(atmosphere.bottom_radius, rel, omega_s)
-        {
+        if d <= atmosphere.top_radius && !planet_blocks_ray(atmosphere.bottom_radius, rel, omega_s) {
             let (t_ca, b) = closest_approach(rel, omega_s, Position::ZERO);
-            let in_band = atmosphere.refraction.is_some()
-                && t_ca > 0.0
-                && b < atmosphere.bottom_radius + REFRACTION_BAND;
+            let in_band =
+                atmosphere.refraction.is_some() && t_ca > 0.0 && b < atmosphere.bottom_radius + REFRACTION_BAND;
             if !in_band {
                 return t.transmittance_to_top(d, rel.dot(omega_s) / d);
             }
@@ -75,14 +72,7 @@ pub fn body_light_transmittance(
 /// e^(−τ) along a straight ray from `rel` to the top of the shell (no blocking test).
 fn straight_transmittance(atmosphere: &Atmosphere, rel: Position, omega: Direction) -> Spectrum {
     match ray_sphere_segment(rel, omega, Position::ZERO, atmosphere.top_radius) {
-        Some((t0, t1)) => beer_lambert(optical_depth(
-            atmosphere,
-            rel,
-            omega,
-            t0,
-            t1,
-            LIGHT_PATH_SEGMENTS,
-        )),
+        Some((t0, t1)) => beer_lambert(optical_depth(atmosphere, rel, omega, t0, t1, LIGHT_PATH_SEGMENTS)),
         None => Spectrum::ONE,
     }
 }

@@ -36,11 +36,7 @@ pub fn compare_images(
         }
     }
     let mse = se / (3 * actual.len()) as f64;
-    let psnr_db = if mse == 0.0 {
-        f64::INFINITY
-    } else {
-        10.0 * (255.0f64 * 255.0 / mse).log10()
-    };
+    let psnr_db = if mse == 0.0 { f64::INFINITY } else { 10.0 * (255.0f64 * 255.0 / mse).log10() };
     let level = |p: &[f32; 3]| (p[0] as f64 + p[1] as f64 + p[2] as f64) / 3.0;
     let max = expected.iter().map(level).fold(0.0, f64::max);
     let threshold = bright_fraction * max;
@@ -57,11 +53,7 @@ pub fn compare_images(
             n += 1;
         }
     }
-    ImageDifference {
-        psnr_db,
-        mean_relative_error: if n > 0 { sum / (3 * n) as f64 } else { 0.0 },
-        bright_pixels: n,
-    }
+    ImageDifference { psnr_db, mean_relative_error: if n > 0 { sum / (3 * n) as f64 } else { 0.0 }, bright_pixels: n }
 }
 
 /// Write actual, expected and a difference image (|a − e| scaled to be visible) as PNGs in `dir`
@@ -76,11 +68,7 @@ pub fn write_failure_images(
     tone_map: ToneMap,
 ) -> Vec<std::path::PathBuf> {
     let _ = std::fs::create_dir_all(dir);
-    let encode = |img: &[[f32; 3]]| {
-        img.iter()
-            .flat_map(|p| tone_map.apply(*p))
-            .collect::<Vec<u8>>()
-    };
+    let encode = |img: &[[f32; 3]]| img.iter().flat_map(|p| tone_map.apply(*p)).collect::<Vec<u8>>();
     let diff: Vec<u8> = actual
         .iter()
         .zip(expected)
@@ -91,11 +79,7 @@ pub fn write_failure_images(
         })
         .collect();
     let mut paths = Vec::new();
-    for (suffix, data) in [
-        ("actual", encode(actual)),
-        ("expected", encode(expected)),
-        ("difference", diff),
-    ] {
+    for (suffix, data) in [("actual", encode(actual)), ("expected", encode(expected)), ("difference", diff)] {
         let p = dir.join(format!("{name}-{suffix}.png"));
         if image::save_buffer(&p, &data, width, height, image::ColorType::Rgb8).is_ok() {
             paths.push(p);

@@ -18,11 +18,7 @@ pub enum DensityProfile {
     /// A tent: 0 below `bottom_m`, rising linearly to 1 at `peak_m`, falling linearly to 0 at
     /// `top_m`, 0 above (Bruneton 2017's ozone layer: 10, 25, 40 km). units: m.
     /// domain: bottom < peak < top.
-    Tent {
-        bottom_m: Length,
-        peak_m: Length,
-        top_m: Length,
-    },
+    Tent { bottom_m: Length, peak_m: Length, top_m: Length },
     /// Writeup's Rayleigh profile ρ_R(h) = e^(−k h), h normalised. domain: k ≥ 0.
     NormalisedExponential { k: Number },
     /// Writeup's Mie profile ρ_M(h) = e^(−k h)(1 − h)³, h normalised: the extra factor keeps
@@ -42,14 +38,8 @@ impl DensityProfile {
     pub fn density(&self, altitude: Length, atmosphere_thickness: Length) -> Number {
         match *self {
             DensityProfile::Constant => 1.0,
-            DensityProfile::Exponential { scale_height_m } => {
-                (-altitude.max(0.0) / scale_height_m).exp()
-            }
-            DensityProfile::Tent {
-                bottom_m,
-                peak_m,
-                top_m,
-            } => {
+            DensityProfile::Exponential { scale_height_m } => (-altitude.max(0.0) / scale_height_m).exp(),
+            DensityProfile::Tent { bottom_m, peak_m, top_m } => {
                 if altitude <= bottom_m || altitude >= top_m {
                     0.0
                 } else if altitude < peak_m {
@@ -76,11 +66,7 @@ impl DensityProfile {
         match *self {
             DensityProfile::Constant => t,
             DensityProfile::Exponential { scale_height_m: h } => h * (1.0 - (-t / h).exp()),
-            DensityProfile::Tent {
-                bottom_m,
-                peak_m,
-                top_m,
-            } => {
+            DensityProfile::Tent { bottom_m, peak_m, top_m } => {
                 let clip = |a: f64| a.clamp(0.0, t);
                 // Integral of each linear ramp clipped to [0, t].
                 let ramp = |a: f64, b: f64, rising: bool| {
@@ -123,24 +109,16 @@ impl DensityProfile {
     pub fn validate(&self, field: &str) -> Result<(), crate::Error> {
         use crate::Error;
         match *self {
-            DensityProfile::Exponential { scale_height_m }
-                if !(scale_height_m > 0.0 && scale_height_m.is_finite()) =>
-            {
+            DensityProfile::Exponential { scale_height_m } if !(scale_height_m > 0.0 && scale_height_m.is_finite()) => {
+                Err(Error::invalid(format!("{field}.scale_height_m"), scale_height_m, "a positive number of metres"))
+            }
+            DensityProfile::Tent { bottom_m, peak_m, top_m } if !(bottom_m < peak_m && peak_m < top_m) => {
                 Err(Error::invalid(
-                    format!("{field}.scale_height_m"),
-                    scale_height_m,
-                    "a positive number of metres",
+                    format!("{field}.peak_m"),
+                    peak_m,
+                    format!("bottom_m < peak_m < top_m (bottom_m = {bottom_m}, top_m = {top_m})"),
                 ))
             }
-            DensityProfile::Tent {
-                bottom_m,
-                peak_m,
-                top_m,
-            } if !(bottom_m < peak_m && peak_m < top_m) => Err(Error::invalid(
-                format!("{field}.peak_m"),
-                peak_m,
-                format!("bottom_m < peak_m < top_m (bottom_m = {bottom_m}, top_m = {top_m})"),
-            )),
             DensityProfile::NormalisedExponential { k } | DensityProfile::NormalisedMie { k }
                 if !(k >= 0.0 && k.is_finite()) =>
             {
@@ -166,17 +144,9 @@ mod tests {
     fn closed_form_columns_match_integration() {
         let t = 100.0 * KM;
         for p in [
-            DensityProfile::Exponential {
-                scale_height_m: 8.0 * KM,
-            },
-            DensityProfile::Exponential {
-                scale_height_m: 1.2 * KM,
-            },
-            DensityProfile::Tent {
-                bottom_m: 10.0 * KM,
-                peak_m: 25.0 * KM,
-                top_m: 40.0 * KM,
-            },
+            DensityProfile::Exponential { scale_height_m: 8.0 * KM },
+            DensityProfile::Exponential { scale_height_m: 1.2 * KM },
+            DensityProfile::Tent { bottom_m: 10.0 * KM, peak_m: 25.0 * KM, top_m: 40.0 * KM },
             DensityProfile::NormalisedExponential { k: 12.5 },
             DensityProfile::NormalisedMie { k: 40.0 },
             DensityProfile::NormalisedMie { k: 1e-4 },
@@ -185,21 +155,14 @@ mod tests {
             let exact = p.vertical_column(t);
             let numeric = numeric_column(&p, t);
             // 1e-6 relative: the midpoint rule's error budget above plus summation round-off.
-            assert!(
-                (exact - numeric).abs() < 1e-6 * exact,
-                "{p:?}: {exact} vs {numeric}"
-            );
+            assert!((exact - numeric).abs() < 1e-6 * exact, "{p:?}: {exact} vs {numeric}");
         }
     }
 
     #[test]
     fn ozone_tent_column_is_15_km() {
         // Triangle of base 30 km and height 1: exactly 15 km (the reference README's β_O3·15000 m).
-        let tent = DensityProfile::Tent {
-            bottom_m: 10.0 * KM,
-            peak_m: 25.0 * KM,
-            top_m: 40.0 * KM,
-        };
+        let tent = DensityProfile::Tent { bottom_m: 10.0 * KM, peak_m: 25.0 * KM, top_m: 40.0 * KM };
         assert!((tent.vertical_column(100.0 * KM) - 15.0 * KM).abs() < 1e-9);
         assert_eq!(tent.density(25.0 * KM, 100.0 * KM), 1.0);
         assert_eq!(tent.density(9.0 * KM, 100.0 * KM), 0.0);

@@ -16,10 +16,7 @@ pub fn ray_sphere_intersections(
     centre: Position,
     radius: Length,
 ) -> Option<(Length, Length)> {
-    debug_assert!(
-        (direction.length() - 1.0).abs() < 1e-9,
-        "direction must be unit"
-    );
+    debug_assert!((direction.length() - 1.0).abs() < 1e-9, "direction must be unit");
     let oc = origin - centre;
     let t_ca = -oc.dot(direction);
     // Squared distance from the centre to the closest point of the line, computed from the
@@ -66,11 +63,7 @@ pub fn ray_sphere_first_hit(
 
 /// Closest approach of a ray's line to a point: the distance along the ray `t_ca` and the impact
 /// parameter `b` (the distance of the line from the point).
-pub fn closest_approach(
-    origin: Position,
-    direction: Direction,
-    centre: Position,
-) -> (Length, Length) {
+pub fn closest_approach(origin: Position, direction: Direction, centre: Position) -> (Length, Length) {
     let oc = origin - centre;
     let t_ca = -oc.dot(direction);
     (t_ca, (oc + direction * t_ca).length())
@@ -93,12 +86,8 @@ pub fn disc_overlap_fraction(a1: f64, a2: f64, theta: f64) -> f64 {
     let d = theta;
     let r1 = a1;
     let r2 = a2;
-    let c1 = ((d * d + r1 * r1 - r2 * r2) / (2.0 * d * r1))
-        .clamp(-1.0, 1.0)
-        .acos();
-    let c2 = ((d * d + r2 * r2 - r1 * r1) / (2.0 * d * r2))
-        .clamp(-1.0, 1.0)
-        .acos();
+    let c1 = ((d * d + r1 * r1 - r2 * r2) / (2.0 * d * r1)).clamp(-1.0, 1.0).acos();
+    let c2 = ((d * d + r2 * r2 - r1 * r1) / (2.0 * d * r2)).clamp(-1.0, 1.0).acos();
     let area = r1 * r1 * (c1 - c1.sin() * c1.cos()) + r2 * r2 * (c2 - c2.sin() * c2.cos());
     (area / (std::f64::consts::PI * r1 * r1)).clamp(0.0, 1.0)
 }
@@ -110,10 +99,7 @@ pub fn orthonormal_basis(n: Direction) -> (Direction, Direction) {
     let sign = 1f64.copysign(n.z);
     let a = -1.0 / (sign + n.z);
     let b = n.x * n.y * a;
-    (
-        Direction::new(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x),
-        Direction::new(b, sign + n.y * n.y * a, -n.y),
-    )
+    (Direction::new(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x), Direction::new(b, sign + n.y * n.y * a, -n.y))
 }
 
 #[cfg(test)]
@@ -155,10 +141,7 @@ mod tests {
         let expected = 2.0 * (R * R - (R - eps) * (R - eps)).sqrt();
         // 1 mm on a 225 m chord: the stable form keeps ~1e-9 relative here; the naive
         // |o|² − R² form loses about 6 digits.
-        assert!(
-            (chord - expected).abs() < 1e-3,
-            "chord {chord} expected {expected}"
-        );
+        assert!((chord - expected).abs() < 1e-3, "chord {chord} expected {expected}");
         assert!((t0 + t1) / 2.0 - R < 1e-6);
     }
 
@@ -170,18 +153,13 @@ mod tests {
         // Two equal discs half overlapping by symmetry at theta = 0 is full; at theta = a the lens
         // is 2·(π/3 − √3/4)·a²/(π a²) = 0.391 of a disc (closed form for d = r).
         let f = disc_overlap_fraction(a, a, a);
-        let expected =
-            2.0 * (std::f64::consts::PI / 3.0 - 3f64.sqrt() / 4.0) / std::f64::consts::PI;
+        let expected = 2.0 * (std::f64::consts::PI / 3.0 - 3f64.sqrt() / 4.0) / std::f64::consts::PI;
         assert!((f - expected).abs() < 1e-9, "{f} vs {expected}");
     }
 
     #[test]
     fn basis_is_orthonormal() {
-        for n in [
-            DVec3::Z,
-            -DVec3::Z * 0.999999,
-            DVec3::new(0.3, -0.5, 0.8).normalize(),
-        ] {
+        for n in [DVec3::Z, -DVec3::Z * 0.999999, DVec3::new(0.3, -0.5, 0.8).normalize()] {
             let n = n.normalize();
             let (t, b) = orthonormal_basis(n);
             assert!(t.dot(n).abs() < 1e-12 && b.dot(n).abs() < 1e-12 && t.dot(b).abs() < 1e-12);

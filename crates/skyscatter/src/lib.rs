@@ -15,6 +15,7 @@ pub mod multiple_scattering;
 pub mod output;
 pub mod phase;
 pub mod presets;
+pub mod reference;
 pub mod refraction;
 pub mod render;
 pub mod scattering;
@@ -22,6 +23,7 @@ pub mod scene;
 pub mod solar_position;
 pub mod transmittance;
 pub mod units;
+pub mod validation;
 
 pub use error::{Error, Result};
 pub use scattering::Context;

@@ -40,11 +40,7 @@ pub fn distance_to_top_atmosphere_boundary(top_radius: Length, r: Length, mu: Nu
 /// Distance from radius `r` along a ray of zenith cosine `mu` to the ground (valid when the ray
 /// hits it).
 #[inline]
-pub fn distance_to_bottom_atmosphere_boundary(
-    bottom_radius: Length,
-    r: Length,
-    mu: Number,
-) -> Length {
+pub fn distance_to_bottom_atmosphere_boundary(bottom_radius: Length, r: Length, mu: Number) -> Length {
     let discriminant = r * r * (mu * mu - 1.0) + bottom_radius * bottom_radius;
     (-r * mu - discriminant.max(0.0).sqrt()).max(0.0)
 }
@@ -70,11 +66,7 @@ pub fn transmittance_uv_from_r_mu(
     let d = distance_to_top_atmosphere_boundary(top_radius, r, mu);
     let d_min = top_radius - r;
     let d_max = rho + h;
-    let x_mu = if d_max > d_min {
-        (d - d_min) / (d_max - d_min)
-    } else {
-        0.0
-    };
+    let x_mu = if d_max > d_min { (d - d_min) / (d_max - d_min) } else { 0.0 };
     let x_r = rho / h;
     (
         texture_coord_from_unit_range(x_mu, TRANSMITTANCE_LUT_WIDTH),
@@ -83,12 +75,7 @@ pub fn transmittance_uv_from_r_mu(
 }
 
 /// Inverse of `transmittance_uv_from_r_mu`.
-pub fn r_mu_from_transmittance_uv(
-    bottom_radius: Length,
-    top_radius: Length,
-    u: Number,
-    v: Number,
-) -> (Length, Number) {
+pub fn r_mu_from_transmittance_uv(bottom_radius: Length, top_radius: Length, u: Number, v: Number) -> (Length, Number) {
     let x_mu = unit_range_from_texture_coord(u, TRANSMITTANCE_LUT_WIDTH);
     let x_r = unit_range_from_texture_coord(v, TRANSMITTANCE_LUT_HEIGHT);
     let h = (top_radius * top_radius - bottom_radius * bottom_radius).sqrt();
@@ -97,11 +84,7 @@ pub fn r_mu_from_transmittance_uv(
     let d_min = top_radius - r;
     let d_max = rho + h;
     let d = d_min + x_mu * (d_max - d_min);
-    let mu = if d == 0.0 {
-        1.0
-    } else {
-        ((h * h - rho * rho - d * d) / (2.0 * r * d)).clamp(-1.0, 1.0)
-    };
+    let mu = if d == 0.0 { 1.0 } else { ((h * h - rho * rho - d * d) / (2.0 * r * d)).clamp(-1.0, 1.0) };
     (r, mu)
 }
 
@@ -129,10 +112,7 @@ pub fn r_mu_s_from_multiple_scattering_uv(
 ) -> (Length, Number) {
     let x_mu_s = unit_range_from_texture_coord(u, MULTIPLE_SCATTERING_LUT_SIZE);
     let x_r = unit_range_from_texture_coord(v, MULTIPLE_SCATTERING_LUT_SIZE);
-    (
-        bottom_radius + x_r * (top_radius - bottom_radius),
-        2.0 * x_mu_s - 1.0,
-    )
+    (bottom_radius + x_r * (top_radius - bottom_radius), 2.0 * x_mu_s - 1.0)
 }
 
 /// Hillaire 2020 sky-view LUT for a camera at radius `r` inside the atmosphere: view zenith
@@ -154,16 +134,11 @@ pub fn sky_view_uv_from_mu_cos_phi(
         let c = 1.0 - (1.0 - theta / zenith_horizon_angle).max(0.0).sqrt();
         0.5 * c
     } else {
-        let c = ((theta - zenith_horizon_angle) / beta.max(1e-12))
-            .clamp(0.0, 1.0)
-            .sqrt();
+        let c = ((theta - zenith_horizon_angle) / beta.max(1e-12)).clamp(0.0, 1.0).sqrt();
         0.5 + 0.5 * c
     };
     let x = (0.5 - 0.5 * cos_phi).clamp(0.0, 1.0).sqrt();
-    (
-        texture_coord_from_unit_range(x, size.0),
-        texture_coord_from_unit_range(y, size.1),
-    )
+    (texture_coord_from_unit_range(x, size.0), texture_coord_from_unit_range(y, size.1))
 }
 
 /// Inverse of `sky_view_uv_from_mu_cos_phi`.
@@ -199,30 +174,19 @@ pub struct Table2 {
 
 impl Table2 {
     pub fn new(width: usize, height: usize) -> Self {
-        Self {
-            width,
-            height,
-            data: vec![crate::units::Spectrum::ZERO; width * height],
-        }
+        Self { width, height, data: vec![crate::units::Spectrum::ZERO; width * height] }
     }
 
     /// Build by evaluating `f(u, v)` at every texel centre, in parallel over rows.
-    pub fn from_fn(
-        width: usize,
-        height: usize,
-        f: impl Fn(f64, f64) -> crate::units::Spectrum + Sync,
-    ) -> Self {
+    pub fn from_fn(width: usize, height: usize, f: impl Fn(f64, f64) -> crate::units::Spectrum + Sync) -> Self {
         use rayon::prelude::*;
         let mut t = Self::new(width, height);
-        t.data
-            .par_chunks_mut(width)
-            .enumerate()
-            .for_each(|(j, row)| {
-                let v = (j as f64 + 0.5) / height as f64;
-                for (i, texel) in row.iter_mut().enumerate() {
-                    *texel = f((i as f64 + 0.5) / width as f64, v);
-                }
-            });
+        t.data.par_chunks_mut(width).enumerate().for_each(|(j, row)| {
+            let v = (j as f64 + 0.5) / height as f64;
+            for (i, texel) in row.iter_mut().enumerate() {
+                *texel = f((i as f64 + 0.5) / width as f64, v);
+            }
+        });
         t
     }
 
@@ -237,8 +201,7 @@ impl Table2 {
         let (x1, y1) = ((x0 + 1).min(self.width - 1), (y0 + 1).min(v_rows.1));
         let (fx, fy) = (x - x0 as f64, y - y0 as f64);
         let at = |i: usize, j: usize| self.data[j * self.width + i];
-        (at(x0, y0) * (1.0 - fx) + at(x1, y0) * fx) * (1.0 - fy)
-            + (at(x0, y1) * (1.0 - fx) + at(x1, y1) * fx) * fy
+        (at(x0, y0) * (1.0 - fx) + at(x1, y0) * fx) * (1.0 - fy) + (at(x0, y1) * (1.0 - fx) + at(x1, y1) * fx) * fy
     }
 
     #[inline]
@@ -294,10 +257,7 @@ mod tests {
         for &(mu, cos_phi) in &[(0.9, 1.0), (0.01, -1.0), (-0.3, 0.2), (-0.999, 0.7)] {
             let (u, v) = sky_view_uv_from_mu_cos_phi(RB, r, mu, cos_phi, SKY_VIEW);
             let (mu2, c2) = mu_cos_phi_from_sky_view_uv(RB, r, u, v, SKY_VIEW);
-            assert!(
-                (mu - mu2).abs() < 1e-9 && (cos_phi - c2).abs() < 1e-9,
-                "{mu},{cos_phi} → {mu2},{c2}"
-            );
+            assert!((mu - mu2).abs() < 1e-9 && (cos_phi - c2).abs() < 1e-9, "{mu},{cos_phi} → {mu2},{c2}");
         }
         let horizon_mu = -((r * r - RB * RB).sqrt() / r);
         let (_, v) = sky_view_uv_from_mu_cos_phi(RB, r, horizon_mu, 0.0, SKY_VIEW);

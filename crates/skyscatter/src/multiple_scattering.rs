@@ -22,10 +22,9 @@ use crate::atmosphere::{ApproximateMultipleScattering, Atmosphere};
 use crate::density::normalised_height;
 use crate::geometry::ray_sphere_intersections;
 use crate::lut::{
-    multiple_scattering_uv_from_r_mu_s, r_mu_from_transmittance_uv,
-    r_mu_s_from_multiple_scattering_uv, ray_intersects_ground, transmittance_uv_from_r_mu, Table2,
-    GROUND_IRRADIANCE_SIZE, MULTIPLE_SCATTERING_LUT_SIZE, TRANSMITTANCE_LUT_HEIGHT,
-    TRANSMITTANCE_LUT_WIDTH,
+    multiple_scattering_uv_from_r_mu_s, r_mu_from_transmittance_uv, r_mu_s_from_multiple_scattering_uv,
+    ray_intersects_ground, transmittance_uv_from_r_mu, Table2, GROUND_IRRADIANCE_SIZE, MULTIPLE_SCATTERING_LUT_SIZE,
+    TRANSMITTANCE_LUT_HEIGHT, TRANSMITTANCE_LUT_WIDTH,
 };
 use crate::transmittance::{beer_lambert, optical_depth, LIGHT_PATH_SEGMENTS};
 use crate::units::{Direction, Length, Number, Position, Spectrum, PI};
@@ -77,10 +76,7 @@ pub fn approximate_multiple_scattering(
     let h = normalised_height(altitude, atmosphere.thickness());
     let height_weight = (1.0 - h).powf(params.height_exponent);
     let tinted = Spectrum::splat(light).lerp(light_transmittance, params.light_tint);
-    sigma_s
-        * tinted
-        * atmosphere.vertical_scattering_optical_depth()
-        * (params.gain * P_U * height_weight)
+    sigma_s * tinted * atmosphere.vertical_scattering_optical_depth() * (params.gain * P_U * height_weight)
 }
 
 /// Precomputed tables of one atmosphere: transmittance to the top, Ψ_ms and the ground's sky
@@ -105,10 +101,7 @@ impl AtmosphereTables {
             bottom_radius: atmosphere.bottom_radius,
             top_radius: atmosphere.top_radius,
             transmittance,
-            multiple_scattering: Table2::new(
-                MULTIPLE_SCATTERING_LUT_SIZE,
-                MULTIPLE_SCATTERING_LUT_SIZE,
-            ),
+            multiple_scattering: Table2::new(MULTIPLE_SCATTERING_LUT_SIZE, MULTIPLE_SCATTERING_LUT_SIZE),
             ground_irradiance: vec![Spectrum::ZERO; GROUND_IRRADIANCE_SIZE],
         };
         // E_sky from single scattering, Ψ_ms with the ground lit by sun and that sky, then E_sky
@@ -134,8 +127,7 @@ impl AtmosphereTables {
     /// Ψ_ms lookup. units: sr⁻¹.
     #[inline]
     pub fn multiple_scattering(&self, r: Length, mu_s: Number) -> Spectrum {
-        let (u, v) =
-            multiple_scattering_uv_from_r_mu_s(self.bottom_radius, self.top_radius, r, mu_s);
+        let (u, v) = multiple_scattering_uv_from_r_mu_s(self.bottom_radius, self.top_radius, r, mu_s);
         self.multiple_scattering.sample(u, v)
     }
 
@@ -161,26 +153,13 @@ pub fn build_transmittance_lut(atmosphere: &Atmosphere) -> Table2 {
         let Some((_, t1)) = ray_sphere_intersections(x, omega, Position::ZERO, rt) else {
             return Spectrum::ONE;
         };
-        beer_lambert(optical_depth(
-            atmosphere,
-            x,
-            omega,
-            0.0,
-            t1.max(0.0),
-            LIGHT_PATH_SEGMENTS,
-        ))
+        beer_lambert(optical_depth(atmosphere, x, omega, 0.0, t1.max(0.0), LIGHT_PATH_SEGMENTS))
     })
 }
 
 /// Midpoints and lengths of `n` steps over [0, t_max] along a ray from radius-vector `x`, crowded
 /// quadratically toward the line's lowest point (clamped to the segment), like `optical_depth`.
-pub fn march_steps(
-    x: Position,
-    omega: Direction,
-    t_max: Length,
-    n: usize,
-    mut f: impl FnMut(Length, Length),
-) {
+pub fn march_steps(x: Position, omega: Direction, t_max: Length, n: usize, mut f: impl FnMut(Length, Length)) {
     let t_ca = (-x.dot(omega)).clamp(0.0, t_max);
     let n_before = ((n as f64 * t_ca / t_max).round() as usize).min(n);
     let n_after = n - n_before;
@@ -203,12 +182,7 @@ pub fn march_steps(
 /// Energy-conserving integral over one step of constant coefficients (Hillaire 2020 §5.6.3):
 /// ∫₀^Δ e^(−σ_t s) S ds = S (1 − e^(−σ_t Δ)) / σ_t, with its limit S Δ as σ_t → 0.
 #[inline]
-pub fn integrate_step(
-    source: Spectrum,
-    sigma_t: Spectrum,
-    step_transmittance: Spectrum,
-    dt: Length,
-) -> Spectrum {
+pub fn integrate_step(source: Spectrum, sigma_t: Spectrum, step_transmittance: Spectrum, dt: Length) -> Spectrum {
     let f = |s: f64, st: f64, tr: f64| {
         if st > 1e-12 {
             s * (1.0 - tr) / st
@@ -264,20 +238,11 @@ fn march_planet_ray(
         transfer += throughput * integrate_step(medium.sigma_s, medium.sigma_t, step, dt);
         throughput *= step;
     });
-    (
-        radiance,
-        transfer,
-        throughput,
-        hits_ground.then(|| x + omega * t_max),
-    )
+    (radiance, transfer, throughput, hits_ground.then(|| x + omega * t_max))
 }
 
 /// Ψ_ms over (r, μ_s), with the ground lit by the sun and by `tables.ground_irradiance`.
-pub fn build_multiple_scattering_lut(
-    atmosphere: &Atmosphere,
-    albedo: Spectrum,
-    tables: &AtmosphereTables,
-) -> Table2 {
+pub fn build_multiple_scattering_lut(atmosphere: &Atmosphere, albedo: Spectrum, tables: &AtmosphereTables) -> Table2 {
     let (rb, rt) = (atmosphere.bottom_radius, atmosphere.top_radius);
     let n = MULTIPLE_SCATTERING_LUT_SIZE;
     Table2::from_fn(n, n, |u, v| {
@@ -340,15 +305,8 @@ pub fn build_ground_irradiance(
                     let phi = (j as f64 + 0.5) * d_phi;
                     let omega = Direction::new(sin_theta * phi.cos(), sin_theta * phi.sin(), mu);
                     let phase = atmosphere.phase_values(omega.dot(omega_s));
-                    let (l, _, _, _) = march_planet_ray(
-                        atmosphere,
-                        tables,
-                        x,
-                        omega,
-                        omega_s,
-                        Some(&phase),
-                        with_multiple_scattering,
-                    );
+                    let (l, _, _, _) =
+                        march_planet_ray(atmosphere, tables, x, omega, omega_s, Some(&phase), with_multiple_scattering);
                     e += l * (mu * d_mu * d_phi * 2.0);
                 }
             }
@@ -371,10 +329,7 @@ mod tests {
             let mut total = 0.0;
             let mut last_end = 0.0;
             march_steps(x, omega, 2e6, 37, |t, dt| {
-                assert!(
-                    (t - dt / 2.0 - last_end).abs() < 1e-6,
-                    "gap before step at {t}"
-                );
+                assert!((t - dt / 2.0 - last_end).abs() < 1e-6, "gap before step at {t}");
                 last_end = t + dt / 2.0;
                 total += dt;
             });

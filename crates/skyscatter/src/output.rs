@@ -23,21 +23,13 @@ pub enum Format {
 
 impl Format {
     pub fn from_path(path: &Path) -> Result<Self, Error> {
-        match path
-            .extension()
-            .and_then(|e| e.to_str())
-            .map(str::to_ascii_lowercase)
-            .as_deref()
-        {
+        match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
             Some("png") => Ok(Format::Png),
             Some("exr") => Ok(Format::Exr),
             other => Err(Error::invalid(
                 "--output",
                 path.display(),
-                format!(
-                    "a .png or .exr file (got extension {:?})",
-                    other.unwrap_or("")
-                ),
+                format!("a .png or .exr file (got extension {:?})", other.unwrap_or("")),
             )),
         }
     }
@@ -52,34 +44,18 @@ pub struct AtomicFile {
 
 impl AtomicFile {
     pub fn new(dest: &Path) -> Result<Self, Error> {
-        let dir = dest
-            .parent()
-            .filter(|p| !p.as_os_str().is_empty())
-            .unwrap_or(Path::new("."));
+        let dir = dest.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
         if !dir.is_dir() {
             return Err(Error::invalid(
                 "--output",
                 dest.display(),
-                format!(
-                    "a path in an existing folder ({} does not exist)",
-                    dir.display()
-                ),
+                format!("a path in an existing folder ({} does not exist)", dir.display()),
             ));
         }
-        let name = dest
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        let ext = dest
-            .extension()
-            .map(|e| e.to_string_lossy().into_owned())
-            .unwrap_or_default();
+        let name = dest.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        let ext = dest.extension().map(|e| e.to_string_lossy().into_owned()).unwrap_or_default();
         let temp = dir.join(format!(".{name}.{}.partial.{ext}", std::process::id()));
-        Ok(Self {
-            temp,
-            dest: dest.to_path_buf(),
-            done: false,
-        })
+        Ok(Self { temp, dest: dest.to_path_buf(), done: false })
     }
 
     pub fn path(&self) -> &Path {
@@ -87,10 +63,8 @@ impl AtomicFile {
     }
 
     pub fn persist(mut self) -> Result<(), Error> {
-        std::fs::rename(&self.temp, &self.dest).map_err(|e| Error::Io {
-            path: self.dest.display().to_string(),
-            source: e,
-        })?;
+        std::fs::rename(&self.temp, &self.dest)
+            .map_err(|e| Error::Io { path: self.dest.display().to_string(), source: e })?;
         self.done = true;
         Ok(())
     }
@@ -140,15 +114,8 @@ fn write_png(
         progress(y1 as u64);
         y = y1;
     }
-    image::save_buffer_with_format(
-        temp,
-        &bytes,
-        w,
-        h,
-        image::ColorType::Rgb8,
-        image::ImageFormat::Png,
-    )
-    .map_err(|e| Error::Output(format!("{}: {e}", temp.display())))
+    image::save_buffer_with_format(temp, &bytes, w, h, image::ColorType::Rgb8, image::ImageFormat::Png)
+        .map_err(|e| Error::Output(format!("{}: {e}", temp.display())))
 }
 
 /// Streams strips to the EXR encoder: the encoder asks for pixels roughly in line order, and a
@@ -167,10 +134,7 @@ fn write_exr(
         cached: Vec<(u32, std::sync::Arc<Vec<[f32; 3]>>)>,
         error: Option<crate::Error>,
     }
-    let strips = Mutex::new(Strips {
-        cached: Vec::new(),
-        error: None,
-    });
+    let strips = Mutex::new(Strips { cached: Vec::new(), error: None });
     let fetch = |strip: u32| -> Option<std::sync::Arc<Vec<[f32; 3]>>> {
         let mut s = strips.lock().expect("strip cache");
         if let Some((_, data)) = s.cached.iter().find(|(k, _)| *k == strip) {
@@ -223,23 +187,12 @@ fn write_exr(
     };
     let mut attributes = LayerAttributes::named("radiance");
     attributes.software_name = Some(Text::from("skyscatter"));
-    attributes.other.insert(
-        Text::from("radianceUnit"),
-        exr::meta::attribute::AttributeValue::Text(Text::from(unit)),
-    );
+    attributes.other.insert(Text::from("radianceUnit"), exr::meta::attribute::AttributeValue::Text(Text::from(unit)));
     // PIZ: lossless for 32-bit floats, half the size of uncompressed and several times faster to
     // encode than ZIP (deflate was a quarter of a 2048×1024 render's time).
-    let encoding = Encoding {
-        compression: Compression::PIZ,
-        blocks: Blocks::ScanLines,
-        line_order: LineOrder::Increasing,
-    };
-    let layer = Layer::new(
-        (w as usize, h as usize),
-        attributes,
-        encoding,
-        SpecificChannels::rgb(pixels),
-    );
+    let encoding =
+        Encoding { compression: Compression::PIZ, blocks: Blocks::ScanLines, line_order: LineOrder::Increasing };
+    let layer = Layer::new((w as usize, h as usize), attributes, encoding, SpecificChannels::rgb(pixels));
     Image::from_layer(layer)
         .write()
         .to_file(temp)
@@ -253,9 +206,6 @@ fn write_exr(
 /// Write text atomically (the JSON sidecar).
 pub fn write_text(path: &Path, text: &str) -> Result<(), Error> {
     let file = AtomicFile::new(path)?;
-    std::fs::write(file.path(), text).map_err(|e| Error::Io {
-        path: path.display().to_string(),
-        source: e,
-    })?;
+    std::fs::write(file.path(), text).map_err(|e| Error::Io { path: path.display().to_string(), source: e })?;
     file.persist()
 }

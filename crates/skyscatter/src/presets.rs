@@ -5,17 +5,11 @@ use crate::{Error, Scene};
 /// (name, TOML text) of every preset, in the order `skyscatter presets` lists them.
 pub const PRESETS: &[(&str, &str)] = &[
     ("earth", include_str!("../presets/earth.toml")),
-    (
-        "earth-reference",
-        include_str!("../presets/earth-reference.toml"),
-    ),
+    ("earth-reference", include_str!("../presets/earth-reference.toml")),
     ("seed", include_str!("../presets/seed.toml")),
     ("mars", include_str!("../presets/mars.toml")),
     ("earth-orbit", include_str!("../presets/earth-orbit.toml")),
-    (
-        "lunar-eclipse",
-        include_str!("../presets/lunar-eclipse.toml"),
-    ),
+    ("lunar-eclipse", include_str!("../presets/lunar-eclipse.toml")),
     ("full-moon", include_str!("../presets/full-moon.toml")),
 ];
 
@@ -37,9 +31,7 @@ pub fn text(name: &str) -> Result<&'static str, Error> {
 
 /// A preset parsed into a scene document (before overrides).
 pub fn document(name: &str) -> Result<toml::Value, Error> {
-    text(name)?
-        .parse()
-        .map_err(|e: toml::de::Error| Error::Parse(format!("preset {name}: {}", e.message())))
+    text(name)?.parse().map_err(|e: toml::de::Error| Error::Parse(format!("preset {name}: {}", e.message())))
 }
 
 pub fn scene(name: &str) -> Result<Scene, Error> {

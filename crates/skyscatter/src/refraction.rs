@@ -81,14 +81,7 @@ pub fn refracted_transmittance_for_impact(
     let half_chord = (atmosphere.top_radius * atmosphere.top_radius - rho * rho).sqrt();
     let start = Position::new(rho, -half_chord, 0.0);
     let end = half_chord + l.min(half_chord);
-    let tau = optical_depth(
-        atmosphere,
-        start,
-        Direction::Y,
-        0.0,
-        end,
-        LIGHT_PATH_SEGMENTS,
-    );
+    let tau = optical_depth(atmosphere, start, Direction::Y, 0.0, end, LIGHT_PATH_SEGMENTS);
     let delta = refraction.deviation_at_ground_deg * DEG * (-h_t / refraction.scale_height_m).exp();
     let b_smeared = b.max(l * sun_angular_radius).max(1.0);
     let dilution = ((rho / b_smeared) / (1.0 + l * delta / refraction.scale_height_m)).min(1.0);
@@ -116,8 +109,7 @@ pub fn approximate_refracted_light_transmittance(
     if !(t_ca > 0.0 && b < atmosphere.bottom_radius) {
         return Spectrum::ZERO;
     }
-    refracted_transmittance_for_impact(atmosphere, refraction, b, t_ca, sun_angular_radius)
-        .unwrap_or(Spectrum::ZERO)
+    refracted_transmittance_for_impact(atmosphere, refraction, b, t_ca, sun_angular_radius).unwrap_or(Spectrum::ZERO)
 }
 
 #[cfg(test)]
@@ -135,18 +127,13 @@ mod tests {
             top_radius: 6460.0 * KM,
             constituents: vec![Constituent {
                 name: "rayleigh".into(),
-                density: DensityProfile::Exponential {
-                    scale_height_m: 8.0 * KM,
-                },
+                density: DensityProfile::Exponential { scale_height_m: 8.0 * KM },
                 scattering: Spectrum::new(5.802e-6, 13.558e-6, 33.1e-6),
                 absorption: Spectrum::ZERO,
                 phase: PhaseFunction::Rayleigh,
                 strength: 1.0,
             }],
-            refraction: Some(Refraction {
-                deviation_at_ground_deg: 1.2,
-                scale_height_m: 8.0 * KM,
-            }),
+            refraction: Some(Refraction { deviation_at_ground_deg: 1.2, scale_height_m: 8.0 * KM }),
             approximate_multiple_scattering: Default::default(),
         }
     }
@@ -171,14 +158,9 @@ mod tests {
             // A 1e-7 rad step moves the tangent point ~1 m vertically; the transmittance may
             // change by at most a few 1e-4 relative for such a step if it is continuous, while a
             // jump from the straight to the refracted branch would be tens of percent.
-            let rel = ((above - below) / above.max(Spectrum::splat(1e-30)))
-                .abs()
-                .max_element();
+            let rel = ((above - below) / above.max(Spectrum::splat(1e-30))).abs().max_element();
             assert!(rel < 2e-3, "alt {alt}: T above {above:?} below {below:?}");
-            assert!(
-                below.y > 0.0,
-                "refracted light must reach just past geometric sunset"
-            );
+            assert!(below.y > 0.0, "refracted light must reach just past geometric sunset");
         }
     }
 
@@ -192,10 +174,7 @@ mod tests {
             let b = atm.bottom_radius - d_km * KM;
             let x = Position::new(b, -l, 0.0);
             let t = approximate_refracted_light_transmittance(&atm, x, Direction::Y, 0.2667 * DEG);
-            assert!(
-                t.x < previous.x && t.x > 0.0,
-                "d {d_km} km: {t:?} not below {previous:?}"
-            );
+            assert!(t.x < previous.x && t.x > 0.0, "d {d_km} km: {t:?} not below {previous:?}");
             // Red survives the long limb path better than blue.
             assert!(t.x > t.y && t.y > t.z);
             previous = t;
@@ -206,9 +185,6 @@ mod tests {
     fn not_behind_disc_gives_zero() {
         let atm = earth_air();
         let x = Position::new(0.0, 0.0, atm.bottom_radius + 10.0);
-        assert_eq!(
-            approximate_refracted_light_transmittance(&atm, x, Direction::Z, 0.0),
-            Spectrum::ZERO
-        );
+        assert_eq!(approximate_refracted_light_transmittance(&atm, x, Direction::Z, 0.0), Spectrum::ZERO);
     }
 }

@@ -3,8 +3,8 @@
 
 use crate::geometry::{ray_sphere_first_hit, ray_sphere_segment};
 use crate::lut::{
-    mu_cos_phi_from_sky_view_uv, ray_intersects_ground, sky_view_uv_from_mu_cos_phi, Table2,
-    SKY_VIEW_LUT_HEIGHT, SKY_VIEW_LUT_WIDTH,
+    mu_cos_phi_from_sky_view_uv, ray_intersects_ground, sky_view_uv_from_mu_cos_phi, Table2, SKY_VIEW_LUT_HEIGHT,
+    SKY_VIEW_LUT_WIDTH,
 };
 use crate::scattering::{Context, RaySample};
 use crate::scene::{CameraModel, RenderPath, Scene};
@@ -30,25 +30,16 @@ pub struct CameraRig {
 impl CameraRig {
     pub fn from_scene(scene: &Scene) -> Self {
         let c = &scene.camera;
-        let default_fov = if c.model == CameraModel::Fisheye {
-            180.0
-        } else {
-            60.0
-        };
+        let default_fov = if c.model == CameraModel::Fisheye { 180.0 } else { 60.0 };
         let fov = c.fov_deg.unwrap_or(default_fov) * DEG;
         let (position, forward, up_hint) = match (c.position_m, c.look_at_m) {
             (Some(p), Some(target)) => (p, (target - p).normalize(), c.up.unwrap_or(Direction::Z)),
             _ => {
                 // View azimuth is measured from the sun's compass azimuth.
-                let sun = scene
-                    .resolved_suns()
-                    .first()
-                    .map(|s| s.direction)
-                    .unwrap_or(Direction::Y);
+                let sun = scene.resolved_suns().first().map(|s| s.direction).unwrap_or(Direction::Y);
                 let sun_azimuth = sun.x.atan2(sun.y);
                 let az = sun_azimuth + c.view_azimuth_deg * DEG;
-                let forward =
-                    Scene::direction_from_elevation_azimuth(c.view_elevation_deg * DEG, az);
+                let forward = Scene::direction_from_elevation_azimuth(c.view_elevation_deg * DEG, az);
                 (scene.observer_position(), forward, Direction::Z)
             }
         };
@@ -58,16 +49,7 @@ impl CameraRig {
         }
         let right = right.normalize();
         let up = right.cross(forward);
-        Self {
-            model: c.model,
-            width: c.width,
-            height: c.height,
-            position,
-            forward,
-            right,
-            up,
-            fov,
-        }
+        Self { model: c.model, width: c.width, height: c.height, position, forward, right, up, fov }
     }
 
     /// The ray direction through pixel (i, j) sub-position (0.5, 0.5) = centre; `None` outside a
@@ -91,11 +73,7 @@ impl CameraRig {
                     return None;
                 }
                 let theta = rho * 0.5 * self.fov;
-                let (cp, sp) = if rho > 0.0 {
-                    (dx / rho, dy / rho)
-                } else {
-                    (1.0, 0.0)
-                };
+                let (cp, sp) = if rho > 0.0 { (dx / rho, dy / rho) } else { (1.0, 0.0) };
                 Some(self.forward * theta.cos() + (self.right * cp + self.up * sp) * theta.sin())
             }
             CameraModel::Equirect => {
@@ -120,10 +98,11 @@ pub struct SkyView {
 
 impl SkyView {
     /// Whether the sky-view path can draw this scene: one body with an atmosphere, the camera
-    /// inside it, one parallel-beam sun.
+    /// inside it, one parallel-beam sun, and not the reference mode (which path traces per ray).
     pub fn applies(ctx: &Context, rig: &CameraRig) -> bool {
         let s = &ctx.scene;
         s.bodies.len() == 1
+            && s.render.multiple_scattering != crate::scene::MultipleScatteringMode::Reference
             && ctx.lights.len() == 1
             && ctx.lights[0].position.is_none()
             && s.bodies[0]
@@ -134,10 +113,7 @@ impl SkyView {
 
     pub fn build(ctx: &Context, position: Position, width: usize, height: usize) -> Self {
         let body = &ctx.scene.bodies[0];
-        let atmosphere = body
-            .atmosphere
-            .as_ref()
-            .expect("sky view needs an atmosphere");
+        let atmosphere = body.atmosphere.as_ref().expect("sky view needs an atmosphere");
         let rel = position - body.centre_m;
         let r = rel.length();
         let up = rel / r;
@@ -153,31 +129,14 @@ impl SkyView {
             let (mu, cos_phi) = mu_cos_phi_from_sky_view_uv(rb, r, u, v, (width, height));
             let sin_phi = (1.0 - cos_phi * cos_phi).max(0.0).sqrt();
             let sin_theta = (1.0 - mu * mu).max(0.0).sqrt();
-            let dir =
-                (up * mu + (sun_horizontal * cos_phi + sun_side * sin_phi) * sin_theta).normalize();
-            let Some((t0, t1)) =
-                ray_sphere_segment(rel, dir, Position::ZERO, atmosphere.top_radius)
-            else {
+            let dir = (up * mu + (sun_horizontal * cos_phi + sun_side * sin_phi) * sin_theta).normalize();
+            let Some((t0, t1)) = ray_sphere_segment(rel, dir, Position::ZERO, atmosphere.top_radius) else {
                 return Spectrum::ZERO;
             };
             let t_end = ray_sphere_first_hit(rel, dir, Position::ZERO, rb).unwrap_or(t1);
-            ctx.in_scattering(
-                0,
-                position + dir * t0,
-                dir,
-                t_end.min(t1) - t0,
-                &ctx.lights,
-                SKY_VIEW_STEPS,
-            )
-            .0
+            ctx.in_scattering(0, position + dir * t0, dir, t_end.min(t1) - t0, &ctx.lights, SKY_VIEW_STEPS).0
         });
-        Self {
-            table,
-            up,
-            sun_horizontal,
-            r,
-            bottom_radius: rb,
-        }
+        Self { table, up, sun_horizontal, r, bottom_radius: rb }
     }
 
     /// Radiance along `dir` from the camera: the table's in-scattering, plus the ground seen
@@ -186,34 +145,17 @@ impl SkyView {
         let mu = dir.dot(self.up);
         let horizontal = dir - self.up * mu;
         let h = horizontal.length();
-        let cos_phi = if h > 1e-12 {
-            (horizontal.dot(self.sun_horizontal) / h).clamp(-1.0, 1.0)
-        } else {
-            1.0
-        };
-        let (u, v) = sky_view_uv_from_mu_cos_phi(
-            self.bottom_radius,
-            self.r,
-            mu,
-            cos_phi,
-            (self.table.width, self.table.height),
-        );
+        let cos_phi = if h > 1e-12 { (horizontal.dot(self.sun_horizontal) / h).clamp(-1.0, 1.0) } else { 1.0 };
+        let (u, v) =
+            sky_view_uv_from_mu_cos_phi(self.bottom_radius, self.r, mu, cos_phi, (self.table.width, self.table.height));
         let ground = ray_intersects_ground(self.bottom_radius, self.r, mu);
         let half = self.table.height / 2;
-        let rows = if ground {
-            (half, self.table.height - 1)
-        } else {
-            (0, half - 1)
-        };
-        let mut sample = RaySample {
-            diffuse: self.table.sample_clamped(u, v, rows),
-            ..Default::default()
-        };
+        let rows = if ground { (half, self.table.height - 1) } else { (0, half - 1) };
+        let mut sample = RaySample { diffuse: self.table.sample_clamped(u, v, rows), ..Default::default() };
         let tables = ctx.tables[0].as_ref().expect("sky view has tables");
         if ground {
             let body = &ctx.scene.bodies[0];
-            let t =
-                crate::lut::distance_to_bottom_atmosphere_boundary(self.bottom_radius, self.r, mu);
+            let t = crate::lut::distance_to_bottom_atmosphere_boundary(self.bottom_radius, self.r, mu);
             let g = position + dir * t;
             let n = (g - body.centre_m).normalize();
             // T(camera → ground) = T(ground → top) / T(camera → top), both along −dir (Bruneton
@@ -278,12 +220,7 @@ impl<'a> Renderer<'a> {
                 SKY_VIEW_LUT_HEIGHT * CPU_SKY_VIEW_SCALE,
             )
         });
-        Ok(Self {
-            ctx,
-            rig,
-            sky_view,
-            include_sun: ctx.scene.render.sun_disc,
-        })
+        Ok(Self { ctx, rig, sky_view, include_sun: ctx.scene.render.sun_disc })
     }
 
     pub fn path_name(&self) -> &'static str {
@@ -311,12 +248,7 @@ impl<'a> Renderer<'a> {
     }
 
     /// Rows [y0, y1) as RGB f32, rendered in parallel. Checks `cancel` between rows.
-    pub fn render_rows(
-        &self,
-        y0: u32,
-        y1: u32,
-        cancel: &AtomicBool,
-    ) -> Result<Vec<[f32; 3]>, Error> {
+    pub fn render_rows(&self, y0: u32, y1: u32, cancel: &AtomicBool) -> Result<Vec<[f32; 3]>, Error> {
         let w = self.rig.width as usize;
         let mut out = vec![[0f32; 3]; w * (y1 - y0) as usize];
         out.par_chunks_mut(w).enumerate().try_for_each(|(k, row)| {
@@ -350,11 +282,7 @@ pub const EXPOSURE_AT_0_EV: f64 = 10.0;
 impl ToneMap {
     pub fn new(sun_irradiance: Spectrum, exposure_ev: f64) -> Self {
         let mean = sun_irradiance.element_sum() / 3.0;
-        let white_point = if mean > 0.0 {
-            sun_irradiance / mean
-        } else {
-            Spectrum::ONE
-        };
+        let white_point = if mean > 0.0 { sun_irradiance / mean } else { Spectrum::ONE };
         Self {
             white_point: white_point.max(Spectrum::splat(1e-6)),
             exposure: EXPOSURE_AT_0_EV * 2f64.powf(exposure_ev),

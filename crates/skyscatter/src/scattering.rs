@@ -14,9 +14,7 @@
 
 use crate::bodies::{body_light_transmittance, filter_light_through_atmospheres};
 use crate::geometry::{ray_sphere_first_hit, ray_sphere_segment};
-use crate::multiple_scattering::{
-    approximate_multiple_scattering, integrate_step, march_steps, AtmosphereTables,
-};
+use crate::multiple_scattering::{approximate_multiple_scattering, integrate_step, march_steps, AtmosphereTables};
 use crate::scene::{MultipleScatteringMode, ResolvedSun, Scene};
 use crate::transmittance::beer_lambert;
 use crate::units::{Direction, Length, Position, RadianceSpectrum, Spectrum, PI};
@@ -44,8 +42,7 @@ impl LightSource {
 
     #[inline]
     pub fn direction_from(&self, x: Position) -> Direction {
-        self.position
-            .map_or(self.direction, |p| (p - x).normalize())
+        self.position.map_or(self.direction, |p| (p - x).normalize())
     }
 
     /// Radiance of the uniform disc: E / Ω with Ω = 2π(1 − cos α). units: irradiance sr⁻¹.
@@ -64,6 +61,8 @@ pub struct Context {
     pub scene: Scene,
     pub lights: Vec<LightSource>,
     pub tables: Vec<Option<AtmosphereTables>>,
+    /// Path budget of the reference mode.
+    pub reference: crate::reference::ReferenceSettings,
 }
 
 /// What a ray gathered.
@@ -81,25 +80,10 @@ impl Context {
     /// Validate the scene and precompute each atmosphere's tables.
     pub fn new(scene: Scene) -> Result<Self, Error> {
         scene.validate()?;
-        let lights = scene
-            .resolved_suns()
-            .iter()
-            .map(LightSource::from_resolved)
-            .collect();
-        let tables = scene
-            .bodies
-            .iter()
-            .map(|b| {
-                b.atmosphere
-                    .as_ref()
-                    .map(|a| AtmosphereTables::build(a, b.albedo))
-            })
-            .collect();
-        Ok(Self {
-            scene,
-            lights,
-            tables,
-        })
+        let lights = scene.resolved_suns().iter().map(LightSource::from_resolved).collect();
+        let tables =
+            scene.bodies.iter().map(|b| b.atmosphere.as_ref().map(|a| AtmosphereTables::build(a, b.albedo))).collect();
+        Ok(Self { scene, lights, tables, reference: Default::default() })
     }
 
     /// Tables built elsewhere (e.g. with another ground albedo) can be swapped in.
@@ -114,6 +98,18 @@ impl Context {
         } else {
             &self.tables
         }
+    }
+
+    /// An origin within 1 mm of a body's surface, put 1 mm above it: a sensor "on the ground"
+    /// whose upward rays start in the air rather than inside the rock by round-off.
+    pub fn snap_to_surface(&self, origin: Position) -> Position {
+        for b in &self.scene.bodies {
+            let rel = origin - b.centre_m;
+            if (rel.length() - b.radius_m).abs() <= 1e-3 {
+                return b.centre_m + rel.normalize() * (b.radius_m + 1e-3);
+            }
+        }
+        origin
     }
 
     /// Radiance arriving at `origin` from direction `-dir` (i.e. seen looking along `dir`).
@@ -138,10 +134,7 @@ impl Context {
             })
             .collect();
         segments.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let mut sample = RaySample {
-            transmittance: Spectrum::ONE,
-            ..Default::default()
-        };
+        let mut sample = RaySample { transmittance: Spectrum::ONE, ..Default::default() };
         for (t0, t1, i) in segments {
             let (l, t) = self.in_scattering(
                 i,
@@ -154,10 +147,14 @@ impl Context {
             sample.diffuse += sample.transmittance * l;
             sample.transmittance *= t;
         }
+        if self.scene.render.multiple_scattering == MultipleScatteringMode::Reference {
+            let surface = hit.map_or(Spectrum::ZERO, |(t, i)| self.surface_radiance(i, origin + dir * t));
+            let deterministic = sample.diffuse + sample.transmittance * surface;
+            let e = self.multiple_scattering_reference(origin, dir, deterministic, &self.reference);
+            sample.diffuse += Spectrum::new(e[0].mean, e[1].mean, e[2].mean);
+        }
         match hit {
-            Some((t, i)) => {
-                sample.diffuse += sample.transmittance * self.surface_radiance(i, origin + dir * t)
-            }
+            Some((t, i)) => sample.diffuse += sample.transmittance * self.surface_radiance(i, origin + dir * t),
             None => {
                 if self.scene.render.sun_disc {
                     for light in &self.lights {
@@ -183,18 +180,12 @@ impl Context {
         steps: usize,
     ) -> (Spectrum, Spectrum) {
         let body = &self.scene.bodies[i];
-        let atmosphere = body
-            .atmosphere
-            .as_ref()
-            .expect("segment of a body with an atmosphere");
+        let atmosphere = body.atmosphere.as_ref().expect("segment of a body with an atmosphere");
         let own_tables = self.tables[i].as_ref();
         let light_tables = self.tables_for_light();
         let mode = self.scene.render.multiple_scattering;
         let single_body = self.scene.bodies.len() == 1;
-        let phases: Vec<Vec<Spectrum>> = lights
-            .iter()
-            .map(|l| atmosphere.phase_values(dir.dot(l.direction)))
-            .collect();
+        let phases: Vec<Vec<Spectrum>> = lights.iter().map(|l| atmosphere.phase_values(dir.dot(l.direction))).collect();
         let rel0 = start - body.centre_m;
         let mut radiance = Spectrum::ZERO;
         let mut throughput = Spectrum::ONE;
@@ -231,7 +222,8 @@ impl Context {
                 let t_light = own * others;
                 let mut s = medium.sigma_s_phase * t_light;
                 match mode {
-                    MultipleScatteringMode::None => {}
+                    // The reference mode adds every higher order by path tracing after the march.
+                    MultipleScatteringMode::None | MultipleScatteringMode::Reference => {}
                     MultipleScatteringMode::Approx => {
                         s += approximate_multiple_scattering(
                             &atmosphere.approximate_multiple_scattering,
@@ -243,9 +235,7 @@ impl Context {
                     }
                     MultipleScatteringMode::Lut => {
                         if let Some(tables) = own_tables {
-                            s += medium.sigma_s
-                                * tables.multiple_scattering(r, rel.dot(omega_s) / r)
-                                * others;
+                            s += medium.sigma_s * tables.multiple_scattering(r, rel.dot(omega_s) / r) * others;
                         }
                     }
                 }
@@ -297,7 +287,10 @@ impl Context {
                 received += own * cos;
             }
             if let Some(tables) = &self.tables[i] {
-                received += tables.ground_sky_irradiance(cos);
+                // In the reference mode the path tracer gathers the sky's light on the ground.
+                if self.scene.render.multiple_scattering != MultipleScatteringMode::Reference {
+                    received += tables.ground_sky_irradiance(cos);
+                }
             }
             e += received * others * light.irradiance;
         }

@@ -166,10 +166,7 @@ fn default_altitude() -> f64 {
 
 impl Default for Observer {
     fn default() -> Self {
-        Self {
-            body: None,
-            altitude_m: default_altitude(),
-        }
+        Self { body: None, altitude_m: default_altitude() }
     }
 }
 
@@ -184,6 +181,9 @@ pub enum MultipleScatteringMode {
     /// Hillaire 2020's multiple-scattering LUT, ground lit by sun and sky.
     #[default]
     Lut,
+    /// A converged solution: single scattering by march plus every higher order by a seeded
+    /// volumetric path tracer (`reference.rs`).
+    Reference,
 }
 
 impl std::str::FromStr for MultipleScatteringMode {
@@ -193,11 +193,8 @@ impl std::str::FromStr for MultipleScatteringMode {
             "none" => Ok(Self::None),
             "approx" => Ok(Self::Approx),
             "lut" => Ok(Self::Lut),
-            _ => Err(Error::invalid(
-                "multiple_scattering",
-                s,
-                "one of none, approx, lut",
-            )),
+            "reference" => Ok(Self::Reference),
+            _ => Err(Error::invalid("multiple_scattering", s, "one of none, approx, lut, reference")),
         }
     }
 }
@@ -208,6 +205,7 @@ impl std::fmt::Display for MultipleScatteringMode {
             Self::None => "none",
             Self::Approx => "approx",
             Self::Lut => "lut",
+            Self::Reference => "reference",
         })
     }
 }
@@ -288,16 +286,14 @@ pub struct ResolvedSun {
 impl Scene {
     /// Parse a scene from TOML text; `origin` names the file in errors.
     pub fn from_toml(text: &str, origin: &str) -> Result<Self, Error> {
-        let value: toml::Value = text
-            .parse()
-            .map_err(|e: toml::de::Error| Error::Parse(format_toml_error(origin, text, &e)))?;
+        let value: toml::Value =
+            text.parse().map_err(|e: toml::de::Error| Error::Parse(format_toml_error(origin, text, &e)))?;
         Self::from_value(value, origin)
     }
 
     pub fn from_value(value: toml::Value, origin: &str) -> Result<Self, Error> {
-        let mut scene: Scene = value
-            .try_into()
-            .map_err(|e: toml::de::Error| Error::Parse(format!("{origin}: {}", e.message())))?;
+        let mut scene: Scene =
+            value.try_into().map_err(|e: toml::de::Error| Error::Parse(format!("{origin}: {}", e.message())))?;
         scene.link_atmospheres();
         Ok(scene)
     }
@@ -315,18 +311,10 @@ impl Scene {
     pub fn observer_body(&self) -> Result<usize, Error> {
         match &self.observer.body {
             None => Ok(0),
-            Some(name) => self
-                .bodies
-                .iter()
-                .position(|b| &b.name == name)
-                .ok_or_else(|| {
-                    let names: Vec<_> = self.bodies.iter().map(|b| b.name.as_str()).collect();
-                    Error::invalid(
-                        "observer.body",
-                        name,
-                        format!("one of the scene's bodies: {}", names.join(", ")),
-                    )
-                }),
+            Some(name) => self.bodies.iter().position(|b| &b.name == name).ok_or_else(|| {
+                let names: Vec<_> = self.bodies.iter().map(|b| b.name.as_str()).collect();
+                Error::invalid("observer.body", name, format!("one of the scene's bodies: {}", names.join(", ")))
+            }),
         }
     }
 
@@ -339,11 +327,7 @@ impl Scene {
 
     /// Direction from (elevation, compass azimuth) in the observer's frame (x east, y north, z up).
     pub fn direction_from_elevation_azimuth(elevation: Angle, azimuth: Angle) -> Direction {
-        Direction::new(
-            azimuth.sin() * elevation.cos(),
-            azimuth.cos() * elevation.cos(),
-            elevation.sin(),
-        )
+        Direction::new(azimuth.sin() * elevation.cos(), azimuth.cos() * elevation.cos(), elevation.sin())
     }
 
     pub fn resolved_suns(&self) -> Vec<ResolvedSun> {
@@ -354,16 +338,9 @@ impl Scene {
                 let direction = match (s.position_m, s.direction) {
                     (Some(p), _) => (p - observer).normalize(),
                     (None, Some(d)) => d.normalize(),
-                    (None, None) => Self::direction_from_elevation_azimuth(
-                        s.elevation_deg * DEG,
-                        s.azimuth_deg * DEG,
-                    ),
+                    (None, None) => Self::direction_from_elevation_azimuth(s.elevation_deg * DEG, s.azimuth_deg * DEG),
                 };
-                ResolvedSun {
-                    sun: s.clone(),
-                    direction,
-                    angular_radius: s.angular_radius_deg * DEG,
-                }
+                ResolvedSun { sun: s.clone(), direction, angular_radius: s.angular_radius_deg * DEG }
             })
             .collect()
     }
@@ -372,11 +349,7 @@ impl Scene {
     pub fn validate(&self) -> Result<(), Error> {
         for (i, w) in self.wavelengths_nm.iter().enumerate() {
             if !(360.0..=830.0).contains(w) {
-                return Err(Error::invalid(
-                    format!("wavelengths_nm[{i}]"),
-                    w,
-                    "a wavelength in [360, 830] nm",
-                ));
+                return Err(Error::invalid(format!("wavelengths_nm[{i}]"), w, "a wavelength in [360, 830] nm"));
             }
         }
         if self.bodies.is_empty() {
@@ -388,19 +361,11 @@ impl Scene {
         for (i, b) in self.bodies.iter().enumerate() {
             let f = format!("bodies[{i}]");
             if !(b.radius_m > 0.0 && b.radius_m.is_finite()) {
-                return Err(Error::invalid(
-                    format!("{f}.radius_m"),
-                    b.radius_m,
-                    "a positive number of metres",
-                ));
+                return Err(Error::invalid(format!("{f}.radius_m"), b.radius_m, "a positive number of metres"));
             }
             for x in b.albedo.to_array() {
                 if !(0.0..=1.0).contains(&x) {
-                    return Err(Error::invalid(
-                        format!("{f}.albedo"),
-                        x,
-                        "an albedo in [0, 1]",
-                    ));
+                    return Err(Error::invalid(format!("{f}.albedo"), x, "an albedo in [0, 1]"));
                 }
             }
             if let Some(a) = &b.atmosphere {
@@ -417,11 +382,7 @@ impl Scene {
                 ));
             }
             if !s.azimuth_deg.is_finite() {
-                return Err(Error::invalid(
-                    format!("{f}.azimuth_deg"),
-                    s.azimuth_deg,
-                    "a finite angle in degrees",
-                ));
+                return Err(Error::invalid(format!("{f}.azimuth_deg"), s.azimuth_deg, "a finite angle in degrees"));
             }
             if !(0.0..=10.0).contains(&s.angular_radius_deg) {
                 return Err(Error::invalid(
@@ -432,39 +393,23 @@ impl Scene {
             }
             if let Some(d) = s.direction {
                 if !(d.length() > 0.0 && d.is_finite()) {
-                    return Err(Error::invalid(
-                        format!("{f}.direction"),
-                        format!("{d:?}"),
-                        "a non-zero vector",
-                    ));
+                    return Err(Error::invalid(format!("{f}.direction"), format!("{d:?}"), "a non-zero vector"));
                 }
             }
             for x in s.irradiance.to_array() {
                 if !(x >= 0.0 && x.is_finite()) {
-                    return Err(Error::invalid(
-                        format!("{f}.irradiance"),
-                        x,
-                        "an irradiance ≥ 0",
-                    ));
+                    return Err(Error::invalid(format!("{f}.irradiance"), x, "an irradiance ≥ 0"));
                 }
             }
         }
         self.observer_body()?;
         if !(self.observer.altitude_m >= 0.0 && self.observer.altitude_m.is_finite()) {
-            return Err(Error::invalid(
-                "observer.altitude_m",
-                self.observer.altitude_m,
-                "a height ≥ 0 m",
-            ));
+            return Err(Error::invalid("observer.altitude_m", self.observer.altitude_m, "a height ≥ 0 m"));
         }
         let c = &self.camera;
         for (name, v) in [("camera.width", c.width), ("camera.height", c.height)] {
             if v == 0 || v > MAX_IMAGE_SIDE {
-                return Err(Error::invalid(
-                    name,
-                    v,
-                    format!("1 to {MAX_IMAGE_SIDE} pixels"),
-                ));
+                return Err(Error::invalid(name, v, format!("1 to {MAX_IMAGE_SIDE} pixels")));
             }
         }
         if c.width as u64 * c.height as u64 > MAX_IMAGE_PIXELS {
@@ -475,17 +420,9 @@ impl Scene {
             ));
         }
         if let Some(fov) = c.fov_deg {
-            let max = if c.model == CameraModel::Fisheye {
-                360.0
-            } else {
-                179.0
-            };
+            let max = if c.model == CameraModel::Fisheye { 360.0 } else { 179.0 };
             if !(fov > 0.0 && fov <= max) {
-                return Err(Error::invalid(
-                    "camera.fov_deg",
-                    fov,
-                    format!("an angle in (0, {max}] degrees"),
-                ));
+                return Err(Error::invalid("camera.fov_deg", fov, format!("an angle in (0, {max}] degrees")));
             }
         }
         if !(-90.0..=90.0).contains(&c.view_elevation_deg) {
@@ -503,11 +440,7 @@ impl Scene {
             ));
         }
         if !(4..=4096).contains(&self.render.view_steps) {
-            return Err(Error::invalid(
-                "render.view_steps",
-                self.render.view_steps,
-                "4 to 4096",
-            ));
+            return Err(Error::invalid("render.view_steps", self.render.view_steps, "4 to 4096"));
         }
         Ok(())
     }
@@ -525,12 +458,7 @@ fn format_toml_error(origin: &str, text: &str, e: &toml::de::Error) -> String {
         Some(span) => {
             let before = &text[..span.start.min(text.len())];
             let line = before.matches('\n').count() + 1;
-            let column = before
-                .rsplit('\n')
-                .next()
-                .map(|l| l.chars().count())
-                .unwrap_or(0)
-                + 1;
+            let column = before.rsplit('\n').next().map(|l| l.chars().count()).unwrap_or(0) + 1;
             format!("{origin}:{line}:{column}: {msg}")
         }
         None => format!("{origin}: {msg}"),
@@ -541,30 +469,17 @@ fn format_toml_error(origin: &str, text: &str, e: &toml::de::Error) -> String {
 /// `bodies[0].radius_m` or `bodies.0.radius_m`; the value is TOML (`1e3`, `[1, 2, 3]`, `"lut"`),
 /// and a bare word is taken as a string.
 pub fn apply_override(doc: &mut toml::Value, assignment: &str) -> Result<(), Error> {
-    let (path, raw) = assignment.split_once('=').ok_or_else(|| {
-        Error::invalid(
-            "--set",
-            assignment,
-            "path=value, for example camera.width=640",
-        )
-    })?;
+    let (path, raw) = assignment
+        .split_once('=')
+        .ok_or_else(|| Error::invalid("--set", assignment, "path=value, for example camera.width=640"))?;
     let value: toml::Value = match format!("v = {raw}").parse::<toml::Table>() {
         Ok(mut t) => t.remove("v").expect("parsed key"),
         Err(_) => toml::Value::String(raw.to_string()),
     };
-    let keys: Vec<String> = path
-        .replace('[', ".")
-        .replace(']', "")
-        .split('.')
-        .filter(|k| !k.is_empty())
-        .map(str::to_string)
-        .collect();
+    let keys: Vec<String> =
+        path.replace('[', ".").replace(']', "").split('.').filter(|k| !k.is_empty()).map(str::to_string).collect();
     if keys.is_empty() {
-        return Err(Error::invalid(
-            "--set",
-            assignment,
-            "a non-empty field path",
-        ));
+        return Err(Error::invalid("--set", assignment, "a non-empty field path"));
     }
     let mut node = doc;
     for (i, key) in keys.iter().enumerate() {
@@ -576,21 +491,15 @@ pub fn apply_override(doc: &mut toml::Value, assignment: &str) -> Result<(), Err
                     t.insert(key.clone(), value);
                     return Ok(());
                 }
-                t.entry(key.clone())
-                    .or_insert_with(|| toml::Value::Table(Default::default()))
+                t.entry(key.clone()).or_insert_with(|| toml::Value::Table(Default::default()))
             }
             toml::Value::Array(a) => {
-                let index: usize = key.parse().map_err(|_| {
-                    Error::invalid(format!("--set {prefix}"), key, "an array index")
-                })?;
+                let index: usize =
+                    key.parse().map_err(|_| Error::invalid(format!("--set {prefix}"), key, "an array index"))?;
                 let len = a.len();
-                let slot = a.get_mut(index).ok_or_else(|| {
-                    Error::invalid(
-                        format!("--set {prefix}"),
-                        index,
-                        format!("an index below {len}"),
-                    )
-                })?;
+                let slot = a
+                    .get_mut(index)
+                    .ok_or_else(|| Error::invalid(format!("--set {prefix}"), index, format!("an index below {len}")))?;
                 if last {
                     *slot = value;
                     return Ok(());
@@ -615,8 +524,7 @@ mod tests {
 
     #[test]
     fn toml_errors_name_line_and_column() {
-        let err =
-            Scene::from_toml("name = \"x\"\nwavelengths_nm = [1, 2\n", "bad.toml").unwrap_err();
+        let err = Scene::from_toml("name = \"x\"\nwavelengths_nm = [1, 2\n", "bad.toml").unwrap_err();
         let s = err.to_string();
         assert!(s.starts_with("bad.toml:"), "{s}");
         assert!(!s.contains('\n'));
@@ -624,9 +532,7 @@ mod tests {
 
     #[test]
     fn override_sets_nested_fields() {
-        let mut doc: toml::Value = "[camera]\nwidth = 10\n[[bodies]]\nradius_m = 1.0\n"
-            .parse()
-            .unwrap();
+        let mut doc: toml::Value = "[camera]\nwidth = 10\n[[bodies]]\nradius_m = 1.0\n".parse().unwrap();
         apply_override(&mut doc, "camera.width=20").unwrap();
         apply_override(&mut doc, "bodies[0].radius_m=2e3").unwrap();
         apply_override(&mut doc, "render.multiple_scattering=none").unwrap();

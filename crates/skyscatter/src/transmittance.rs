@@ -5,9 +5,7 @@
 
 use crate::atmosphere::Atmosphere;
 use crate::geometry::{closest_approach, ray_sphere_segment};
-use crate::refraction::{
-    approximate_refracted_light_transmittance, refracted_transmittance_for_impact,
-};
+use crate::refraction::{approximate_refracted_light_transmittance, refracted_transmittance_for_impact};
 use crate::units::{Angle, Direction, Length, Position, Spectrum};
 
 /// 4-point Gauss–Legendre nodes and weights on [−1, 1]: exact for polynomials of degree 7, so a
@@ -25,12 +23,7 @@ pub const LIGHT_PATH_SEGMENTS: usize = 24;
 
 /// ∫ f(t) dt over [a, b] in `n` Gauss–Legendre segments whose widths grow quadratically away from
 /// `a` (dense at `a`, where the caller puts the densest air).
-fn integrate_dense_at_start(
-    a: f64,
-    b: f64,
-    n: usize,
-    f: &mut impl FnMut(f64) -> Spectrum,
-) -> Spectrum {
+fn integrate_dense_at_start(a: f64, b: f64, n: usize, f: &mut impl FnMut(f64) -> Spectrum) -> Spectrum {
     let mut sum = Spectrum::ZERO;
     if n == 0 || a == b {
         return sum;
@@ -117,36 +110,18 @@ pub fn atmosphere_light_transmittance(
     omega_s: Direction,
     sun_angular_radius: Angle,
 ) -> Spectrum {
-    let Some((t0, t1)) = ray_sphere_segment(x, omega_s, Position::ZERO, atmosphere.top_radius)
-    else {
+    let Some((t0, t1)) = ray_sphere_segment(x, omega_s, Position::ZERO, atmosphere.top_radius) else {
         return Spectrum::ONE;
     };
     if planet_blocks_ray(atmosphere.bottom_radius, x, omega_s) {
-        return approximate_refracted_light_transmittance(
-            atmosphere,
-            x,
-            omega_s,
-            sun_angular_radius,
-        );
+        return approximate_refracted_light_transmittance(atmosphere, x, omega_s, sun_angular_radius);
     }
-    let straight = beer_lambert(optical_depth(
-        atmosphere,
-        x,
-        omega_s,
-        t0,
-        t1,
-        LIGHT_PATH_SEGMENTS,
-    ));
+    let straight = beer_lambert(optical_depth(atmosphere, x, omega_s, t0, t1, LIGHT_PATH_SEGMENTS));
     if let Some(refraction) = &atmosphere.refraction {
         let (t_ca, b) = closest_approach(x, omega_s, Position::ZERO);
         if t_ca > 0.0 && b < atmosphere.top_radius {
-            if let Some(bent) = refracted_transmittance_for_impact(
-                atmosphere,
-                refraction,
-                b,
-                t_ca,
-                sun_angular_radius,
-            ) {
+            if let Some(bent) = refracted_transmittance_for_impact(atmosphere, refraction, b, t_ca, sun_angular_radius)
+            {
                 return straight.max(bent);
             }
         }
@@ -203,22 +178,17 @@ mod tests {
         let (_, t1) = ray_sphere_segment(x, Direction::X, Position::ZERO, atm.top_radius).unwrap();
         let tau = optical_depth(&atm, x, Direction::X, 0.0, t1, 64).x;
         let xr = atm.bottom_radius / h;
-        let chapman = (std::f64::consts::PI * xr / 2.0).sqrt()
-            * (1.0 + 3.0 / (8.0 * xr) - 15.0 / (128.0 * xr * xr));
+        let chapman = (std::f64::consts::PI * xr / 2.0).sqrt() * (1.0 + 3.0 / (8.0 * xr) - 15.0 / (128.0 * xr * xr));
         let expected = 1e-5 * h * chapman;
         // The asymptotic series' next term is ~1e-7 relative at x = 795; quadrature adds ~1e-9.
-        assert!(
-            (tau - expected).abs() < 1e-6 * expected,
-            "τ {tau} vs Chapman {expected}"
-        );
+        assert!((tau - expected).abs() < 1e-6 * expected, "τ {tau} vs Chapman {expected}");
     }
 
     #[test]
     fn zero_density_gives_unit_transmittance() {
         let atm = exponential_atmosphere(8.0 * KM, 0.0);
         let x = Position::new(0.0, 0.0, atm.bottom_radius + 1.0);
-        let t =
-            atmosphere_light_transmittance(&atm, x, Direction::new(1.0, 0.0, 0.1).normalize(), 0.0);
+        let t = atmosphere_light_transmittance(&atm, x, Direction::new(1.0, 0.0, 0.1).normalize(), 0.0);
         assert_eq!(t, Spectrum::ONE);
     }
 
@@ -227,9 +197,6 @@ mod tests {
         let atm = exponential_atmosphere(8.0 * KM, 13.558e-6);
         let x = Position::new(0.0, 0.0, atm.bottom_radius + 2.0);
         let below = Direction::new((1.0 * DEG).cos(), 0.0, -(1.0 * DEG).sin());
-        assert_eq!(
-            atmosphere_light_transmittance(&atm, x, below, 0.0),
-            Spectrum::ZERO
-        );
+        assert_eq!(atmosphere_light_transmittance(&atm, x, below, 0.0), Spectrum::ZERO);
     }
 }

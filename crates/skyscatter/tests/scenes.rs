@@ -10,12 +10,7 @@ fn render(scene: Scene) -> (Vec<[f32; 3]>, u32, u32) {
     let ctx = Context::new(scene).unwrap();
     let rig = CameraRig::from_scene(&ctx.scene);
     let r = Renderer::new(&ctx, rig).unwrap();
-    (
-        r.render_rows(0, rig.height, &AtomicBool::new(false))
-            .unwrap(),
-        rig.width,
-        rig.height,
-    )
+    (r.render_rows(0, rig.height, &AtomicBool::new(false)).unwrap(), rig.width, rig.height)
 }
 
 fn small(mut scene: Scene, w: u32, h: u32) -> Scene {
@@ -34,10 +29,7 @@ fn zero_density_gives_a_black_sky_and_unit_transmittance() {
     scene.render.sun_disc = false;
     scene.camera.view_elevation_deg = 45.0;
     let ctx = Context::new(scene).unwrap();
-    let up = ctx.radiance(
-        Position::new(0.0, 0.0, 6_360_002.0),
-        Direction::new(0.3, 0.1, 0.9).normalize(),
-    );
+    let up = ctx.radiance(Position::new(0.0, 0.0, 6_360_002.0), Direction::new(0.3, 0.1, 0.9).normalize());
     assert_eq!(up.diffuse, Spectrum::ZERO);
     assert_eq!(up.transmittance, Spectrum::ONE);
     for path in [RenderPath::March, RenderPath::SkyView] {
@@ -46,10 +38,7 @@ fn zero_density_gives_a_black_sky_and_unit_transmittance() {
         s.camera.view_elevation_deg = 45.0;
         let (img, _, _) = render(s);
         // Looking 45° up with a 60° field, no pixel sees the ground: all must be exactly black.
-        assert!(
-            img.iter().all(|p| *p == [0.0; 3]),
-            "{path:?}: a lit pixel in an empty sky"
-        );
+        assert!(img.iter().all(|p| *p == [0.0; 3]), "{path:?}: a lit pixel in an empty sky");
     }
 }
 
@@ -66,10 +55,7 @@ fn symmetric_scene_renders_mirror_symmetric() {
             let a = img[j * w as usize + i];
             let b = img[j * w as usize + (w as usize - 1 - i)];
             for c in 0..3 {
-                assert!(
-                    (a[c] - b[c]).abs() <= 1e-6 * a[c].abs().max(1e-12),
-                    "({i},{j}) {a:?} vs {b:?}"
-                );
+                assert!((a[c] - b[c]).abs() <= 1e-6 * a[c].abs().max(1e-12), "({i},{j}) {a:?} vs {b:?}");
             }
         }
     }
@@ -83,25 +69,16 @@ fn sky(preset: &str, sun_elevation: f64, view_elevation: f64, view_azimuth: f64)
     scene.render.sun_disc = false;
     let ctx = Context::new(scene).unwrap();
     let sun_az = ctx.lights[0].direction.x.atan2(ctx.lights[0].direction.y);
-    let d = Scene::direction_from_elevation_azimuth(
-        view_elevation.to_radians(),
-        sun_az + view_azimuth.to_radians(),
-    );
+    let d = Scene::direction_from_elevation_azimuth(view_elevation.to_radians(), sun_az + view_azimuth.to_radians());
     ctx.radiance(ctx.scene.observer_position(), d).diffuse
 }
 
 #[test]
 fn seed_zenith_is_blue_at_noon_and_sunset_is_red() {
     let zenith = sky("seed", 60.0, 90.0, 0.0);
-    assert!(
-        zenith.z > zenith.y && zenith.y > zenith.x,
-        "seed zenith at sun 60°: {zenith:?}"
-    );
+    assert!(zenith.z > zenith.y && zenith.y > zenith.x, "seed zenith at sun 60°: {zenith:?}");
     let toward_sun = sky("seed", 0.5, 2.0, 0.0);
-    assert!(
-        toward_sun.x > toward_sun.y && toward_sun.y > toward_sun.z,
-        "seed sunset toward the sun: {toward_sun:?}"
-    );
+    assert!(toward_sun.x > toward_sun.y && toward_sun.y > toward_sun.z, "seed sunset toward the sun: {toward_sun:?}");
 }
 
 #[test]
@@ -109,19 +86,12 @@ fn every_multiple_scattering_mode_brightens_the_sky_in_order() {
     // None < LUT: higher orders add light. And all three stay within a factor 2 of each other
     // for a clear noon sky (multiple scattering is 10–45 % of it).
     let mut values = Vec::new();
-    for mode in [
-        MultipleScatteringMode::None,
-        MultipleScatteringMode::Approx,
-        MultipleScatteringMode::Lut,
-    ] {
+    for mode in [MultipleScatteringMode::None, MultipleScatteringMode::Approx, MultipleScatteringMode::Lut] {
         let mut scene = presets::scene("earth").unwrap();
         scene.render.multiple_scattering = mode;
         scene.suns[0].elevation_deg = 45.0;
         let ctx = Context::new(scene).unwrap();
-        values.push(
-            ctx.radiance(ctx.scene.observer_position(), Direction::Z)
-                .diffuse,
-        );
+        values.push(ctx.radiance(ctx.scene.observer_position(), Direction::Z).diffuse);
     }
     assert!(values[0].z < values[2].z && values[0].z < values[1].z);
     assert!(values[2].z < 2.0 * values[0].z && values[1].z < 2.0 * values[0].z);
@@ -166,14 +136,8 @@ fn eclipsed_moon_is_dim_and_red() {
     let ratio = full.element_sum() / eclipsed.element_sum();
     // Observed total eclipses are 10⁴–10⁶ times dimmer than the full Moon in V (Danjon scale
     // L = 0–4 spans ~ −2.5 to +4 mag below the full Moon's −12.7); the bound is 10²–10⁵.
-    assert!(
-        (1e2..1e5).contains(&ratio),
-        "full/eclipsed = {ratio:e} ({full:?} vs {eclipsed:?})"
-    );
-    assert!(
-        eclipsed.x > eclipsed.y && eclipsed.y > eclipsed.z,
-        "eclipsed Moon not red: {eclipsed:?}"
-    );
+    assert!((1e2..1e5).contains(&ratio), "full/eclipsed = {ratio:e} ({full:?} vs {eclipsed:?})");
+    assert!(eclipsed.x > eclipsed.y && eclipsed.y > eclipsed.z, "eclipsed Moon not red: {eclipsed:?}");
     // The full Moon is a grey Lambertian sphere in white-ish sunlight.
     assert!(full.x > 0.0 && (full.x / full.z - 1.0).abs() < 0.5);
 }
@@ -184,21 +148,15 @@ fn sky_view_path_matches_the_march() {
     // table's interpolation being the only difference. The thresholds are those the GPU must
     // meet against the CPU (40 dB sRGB PSNR, 1 % mean relative error over pixels above 1 % of
     // the maximum), since the GPU's LUT path shares this approximation.
-    for (sun, model) in [
-        (60.0, CameraModel::Perspective),
-        (2.0, CameraModel::Perspective),
-        (20.0, CameraModel::Equirect),
-    ] {
+    for (sun, model) in
+        [(60.0, CameraModel::Perspective), (2.0, CameraModel::Perspective), (20.0, CameraModel::Equirect)]
+    {
         eprintln!("sky-view vs march, sun {sun}°, {model:?}:");
         let mut scene = presets::scene("earth").unwrap();
         scene.suns[0].elevation_deg = sun;
         scene.camera.model = model;
         scene.camera.view_elevation_deg = 20.0;
-        (scene.camera.width, scene.camera.height) = if model == CameraModel::Equirect {
-            (128, 64)
-        } else {
-            (96, 54)
-        };
+        (scene.camera.width, scene.camera.height) = if model == CameraModel::Equirect { (128, 64) } else { (96, 54) };
         let mut fast = scene.clone();
         fast.render.path = RenderPath::SkyView;
         let mut reference = scene.clone();
@@ -206,15 +164,9 @@ fn sky_view_path_matches_the_march() {
         let (a, w, h) = render(fast);
         let (e, _, _) = render(reference);
         let ctx = Context::new(scene).unwrap();
-        let tm = skyscatter::render::ToneMap::new(
-            ctx.lights[0].irradiance,
-            ctx.scene.camera.exposure_ev,
-        );
+        let tm = skyscatter::render::ToneMap::new(ctx.lights[0].irradiance, ctx.scene.camera.exposure_ev);
         let d = skyscatter::compare::compare_images(&a, &e, tm, 0.01);
-        eprintln!(
-            "  PSNR {:.1} dB, mean relative error {:.4}",
-            d.psnr_db, d.mean_relative_error
-        );
+        eprintln!("  PSNR {:.1} dB, mean relative error {:.4}", d.psnr_db, d.mean_relative_error);
         if !(d.psnr_db >= 40.0 && d.mean_relative_error <= 0.01) {
             let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("test-failures");
             let written = skyscatter::compare::write_failure_images(
