@@ -1,0 +1,104 @@
+//! GPU benchmark: the time of each pass (GPU timestamps) and of a whole frame, every table
+//! rebuilt, on the LUT path and on the ray-march path.
+
+use crate::headless::{output_texture, read_buffer, Gpu};
+use crate::renderer::{Path, SkyRenderer};
+use crate::shaders::Pass;
+use skyscatter::scene::RenderPath;
+use skyscatter::{presets, Error, Scene};
+
+/// Timings of one path: per pass and whole frame, medians over the frames. units: ms.
+#[derive(Clone, Debug)]
+pub struct PathTimings {
+    pub path: Path,
+    pub passes: Vec<(Pass, f64)>,
+    pub frame_ms: f64,
+    /// True when the times come from GPU timestamps; false: from the host clock around a
+    /// blocking submit (an adapter without timestamp queries).
+    pub gpu_timestamps: bool,
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n == 0 {
+        return f64::NAN;
+    }
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+/// The benchmark scene: `earth` at 1920 × 1080, either path.
+pub fn bench_scene(path: Path, width: u32, height: u32) -> Result<Scene, Error> {
+    let mut scene = presets::scene("earth")?;
+    scene.camera.width = width;
+    scene.camera.height = height;
+    scene.render.path = match path {
+        Path::Lut => RenderPath::SkyView,
+        Path::RayMarch => RenderPath::March,
+    };
+    Ok(scene)
+}
+
+/// Time `frames` whole frames (after one warm-up) of `scene`.
+pub fn time_frames(gpu: &Gpu, renderer: &mut SkyRenderer, scene: &Scene, frames: usize) -> Result<PathTimings, Error> {
+    let path = renderer.update(scene)?;
+    let (w, h) = renderer.size().expect("prepared");
+    let texture = output_texture(&gpu.device, w, h);
+    let view = texture.create_view(&Default::default());
+    let passes = renderer.passes();
+    let queries = 2 * passes.len() as u32;
+    let mut per_pass: Vec<Vec<f64>> = vec![Vec::new(); passes.len()];
+    let mut whole = Vec::new();
+    let query_set = gpu.timestamps.then(|| {
+        gpu.device.create_query_set(&wgpu::QuerySetDescriptor {
+            label: Some("timestamps"),
+            ty: wgpu::QueryType::Timestamp,
+            count: queries,
+        })
+    });
+    let resolve = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("timestamps"),
+        size: queries as u64 * 8,
+        usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+        mapped_at_creation: false,
+    });
+    let period_ns = gpu.queue.get_timestamp_period() as f64;
+    for frame in 0..frames + 1 {
+        let readback = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("timestamps readback"),
+            size: queries as u64 * 8,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let mut encoder = gpu.device.create_command_encoder(&Default::default());
+        renderer.record_timed(&mut encoder, &view, query_set.as_ref().map(|q| (q, 0)));
+        if let Some(q) = &query_set {
+            encoder.resolve_query_set(q, 0..queries, &resolve, 0);
+            encoder.copy_buffer_to_buffer(&resolve, 0, &readback, 0, queries as u64 * 8);
+        }
+        let start = std::time::Instant::now();
+        gpu.queue.submit([encoder.finish()]);
+        gpu.wait();
+        let host_ms = start.elapsed().as_secs_f64() * 1e3;
+        if frame == 0 {
+            continue; // warm-up: pipeline caches, first-use allocations
+        }
+        if query_set.is_some() {
+            let bytes = read_buffer(gpu, &readback);
+            let t: &[u64] = bytemuck::cast_slice(&bytes);
+            let ms = |a: u64, b: u64| b.saturating_sub(a) as f64 * period_ns * 1e-6;
+            for (k, v) in per_pass.iter_mut().enumerate() {
+                v.push(ms(t[2 * k], t[2 * k + 1]));
+            }
+            whole.push(ms(t[0], t[queries as usize - 1]));
+        } else {
+            whole.push(host_ms);
+        }
+    }
+    let passes = passes.into_iter().zip(per_pass).map(|(p, v)| (p, median(v))).collect();
+    Ok(PathTimings { path, passes, frame_ms: median(whole), gpu_timestamps: query_set.is_some() })
+}

@@ -1,0 +1,165 @@
+//! Every resource a pass binds, with its binding index, WGSL name and type, and wgpu layout
+//! entry, in one table: the shaders' `@group(0) @binding(n) var …` lines and the host's bind
+//! group layouts are both generated from it, so an index or a type cannot drift apart.
+
+/// A bindable resource. Reading and writing the same table are two resources (`…Out` is the
+/// storage view that a pass writes), so no pass can bind one texture both ways.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Resource {
+    Scene,
+    TransmittanceLut,
+    TransmittanceLutOut,
+    MultipleScatteringLut,
+    MultipleScatteringLutOut,
+    GroundIrradiance,
+    GroundIrradianceOut,
+    SkyViewLut,
+    SkyViewLutOut,
+    AerialInscattering,
+    AerialInscatteringOut,
+    AerialTransmittance,
+    AerialTransmittanceOut,
+    /// The picture a render pass writes (the caller's target in the library API).
+    Output,
+    Rays,
+    RadianceOut,
+    ColorIn,
+    DepthIn,
+    ColorOut,
+}
+
+/// The LUTs' texel format: half floats cannot hold the 1e-4 transmittances of long paths.
+pub const LUT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
+
+pub const ALL_RESOURCES: &[Resource] = &[
+    Resource::Scene,
+    Resource::TransmittanceLut,
+    Resource::TransmittanceLutOut,
+    Resource::MultipleScatteringLut,
+    Resource::MultipleScatteringLutOut,
+    Resource::GroundIrradiance,
+    Resource::GroundIrradianceOut,
+    Resource::SkyViewLut,
+    Resource::SkyViewLutOut,
+    Resource::AerialInscattering,
+    Resource::AerialInscatteringOut,
+    Resource::AerialTransmittance,
+    Resource::AerialTransmittanceOut,
+    Resource::Output,
+    Resource::Rays,
+    Resource::RadianceOut,
+    Resource::ColorIn,
+    Resource::DepthIn,
+    Resource::ColorOut,
+];
+
+/// WGSL's name of a storage texel format.
+pub fn wgsl_texel_format(format: wgpu::TextureFormat) -> &'static str {
+    match format {
+        wgpu::TextureFormat::Rgba16Float => "rgba16float",
+        wgpu::TextureFormat::Rgba32Float => "rgba32float",
+        other => panic!("unsupported storage format {other:?}: use Rgba16Float or Rgba32Float"),
+    }
+}
+
+impl Resource {
+    /// The binding index in group 0.
+    pub fn binding(self) -> u32 {
+        ALL_RESOURCES.iter().position(|r| *r == self).expect("listed") as u32
+    }
+
+    pub fn wgsl_name(self) -> &'static str {
+        match self {
+            Resource::Scene => "scene",
+            Resource::TransmittanceLut => "transmittance_lut",
+            Resource::TransmittanceLutOut => "transmittance_lut_out",
+            Resource::MultipleScatteringLut => "multiple_scattering_lut",
+            Resource::MultipleScatteringLutOut => "multiple_scattering_lut_out",
+            Resource::GroundIrradiance => "ground_irradiance",
+            Resource::GroundIrradianceOut => "ground_irradiance_out",
+            Resource::SkyViewLut => "sky_view_lut",
+            Resource::SkyViewLutOut => "sky_view_lut_out",
+            Resource::AerialInscattering => "aerial_inscattering",
+            Resource::AerialInscatteringOut => "aerial_inscattering_out",
+            Resource::AerialTransmittance => "aerial_transmittance",
+            Resource::AerialTransmittanceOut => "aerial_transmittance_out",
+            Resource::Output => "output",
+            Resource::Rays => "rays",
+            Resource::RadianceOut => "radiance_out",
+            Resource::ColorIn => "color_in",
+            Resource::DepthIn => "depth_in",
+            Resource::ColorOut => "color_out",
+        }
+    }
+
+    /// The declaration after `var`: address space, name and type. `output` is the format of
+    /// the picture (and of the aerial-perspective output).
+    pub fn wgsl_declaration(self, output: wgpu::TextureFormat) -> String {
+        let lut = wgsl_texel_format(LUT_FORMAT);
+        let out = wgsl_texel_format(output);
+        let name = self.wgsl_name();
+        match self {
+            Resource::Scene => format!("<uniform> {name}: SceneUniforms"),
+            Resource::TransmittanceLut | Resource::MultipleScatteringLut => format!(" {name}: texture_2d_array<f32>"),
+            Resource::TransmittanceLutOut | Resource::MultipleScatteringLutOut => {
+                format!(" {name}: texture_storage_2d_array<{lut}, write>")
+            }
+            Resource::GroundIrradiance => format!("<storage, read> {name}: array<vec4<f32>>"),
+            Resource::GroundIrradianceOut => format!("<storage, read_write> {name}: array<vec4<f32>>"),
+            Resource::SkyViewLut | Resource::ColorIn => format!(" {name}: texture_2d<f32>"),
+            Resource::SkyViewLutOut => format!(" {name}: texture_storage_2d<{lut}, write>"),
+            Resource::AerialInscattering | Resource::AerialTransmittance => format!(" {name}: texture_3d<f32>"),
+            Resource::AerialInscatteringOut | Resource::AerialTransmittanceOut => {
+                format!(" {name}: texture_storage_3d<{lut}, write>")
+            }
+            Resource::Output | Resource::ColorOut => format!(" {name}: texture_storage_2d<{out}, write>"),
+            Resource::Rays => format!("<storage, read> {name}: array<Ray>"),
+            Resource::RadianceOut => format!("<storage, read_write> {name}: array<vec4<f32>>"),
+            Resource::DepthIn => format!(" {name}: texture_depth_2d"),
+        }
+    }
+
+    /// `@group(0) @binding(n) var… ;`
+    pub fn wgsl_binding(self, output: wgpu::TextureFormat) -> String {
+        format!("@group(0) @binding({}) var{};\n", self.binding(), self.wgsl_declaration(output))
+    }
+
+    pub fn layout_entry(self, output: wgpu::TextureFormat) -> wgpu::BindGroupLayoutEntry {
+        use wgpu::{BindingType, BufferBindingType, StorageTextureAccess, TextureSampleType, TextureViewDimension};
+        let texture = |view_dimension| BindingType::Texture {
+            sample_type: TextureSampleType::Float { filterable: false },
+            view_dimension,
+            multisampled: false,
+        };
+        let storage_texture = |format, view_dimension| BindingType::StorageTexture {
+            access: StorageTextureAccess::WriteOnly,
+            format,
+            view_dimension,
+        };
+        let buffer = |ty| BindingType::Buffer { ty, has_dynamic_offset: false, min_binding_size: None };
+        let ty = match self {
+            Resource::Scene => buffer(BufferBindingType::Uniform),
+            Resource::TransmittanceLut | Resource::MultipleScatteringLut => texture(TextureViewDimension::D2Array),
+            Resource::TransmittanceLutOut | Resource::MultipleScatteringLutOut => {
+                storage_texture(LUT_FORMAT, TextureViewDimension::D2Array)
+            }
+            Resource::GroundIrradiance | Resource::Rays => buffer(BufferBindingType::Storage { read_only: true }),
+            Resource::GroundIrradianceOut | Resource::RadianceOut => {
+                buffer(BufferBindingType::Storage { read_only: false })
+            }
+            Resource::SkyViewLut | Resource::ColorIn => texture(TextureViewDimension::D2),
+            Resource::SkyViewLutOut => storage_texture(LUT_FORMAT, TextureViewDimension::D2),
+            Resource::AerialInscattering | Resource::AerialTransmittance => texture(TextureViewDimension::D3),
+            Resource::AerialInscatteringOut | Resource::AerialTransmittanceOut => {
+                storage_texture(LUT_FORMAT, TextureViewDimension::D3)
+            }
+            Resource::Output | Resource::ColorOut => storage_texture(output, TextureViewDimension::D2),
+            Resource::DepthIn => BindingType::Texture {
+                sample_type: TextureSampleType::Depth,
+                view_dimension: TextureViewDimension::D2,
+                multisampled: false,
+            },
+        };
+        wgpu::BindGroupLayoutEntry { binding: self.binding(), visibility: wgpu::ShaderStages::COMPUTE, ty, count: None }
+    }
+}

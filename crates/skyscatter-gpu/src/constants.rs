@@ -1,0 +1,122 @@
+//! The constants host and shaders share, with one source of truth: the Rust values below (most
+//! of them re-exported from the core) are written into a WGSL `const` block that every shader
+//! begins with (`wgsl_constants`). No shader spells one of these numbers itself.
+
+pub use skyscatter::bodies::REFRACTION_BAND;
+pub use skyscatter::lut::{
+    GROUND_IRRADIANCE_SIZE, MULTIPLE_SCATTERING_LUT_SIZE, SKY_VIEW_LUT_HEIGHT, SKY_VIEW_LUT_WIDTH,
+    TRANSMITTANCE_LUT_HEIGHT, TRANSMITTANCE_LUT_WIDTH,
+};
+pub use skyscatter::multiple_scattering::{
+    GROUND_IRRADIANCE_MU_SAMPLES, GROUND_IRRADIANCE_PHI_SAMPLES, MAX_CONSTITUENTS, MS_MARCH_STEPS,
+    MS_SPHERE_MU_SAMPLES, MS_SPHERE_PHI_SAMPLES,
+};
+pub use skyscatter::transmittance::LIGHT_PATH_SEGMENTS;
+
+/// The most bodies a GPU scene may have (each body's tables are one layer of the LUT arrays).
+pub const MAX_BODIES: usize = 4;
+/// The most suns a GPU scene may have.
+pub const MAX_LIGHTS: usize = 2;
+
+/// Workgroup side of the 2-D passes (8 × 8 = 64 invocations: two warps, one wavefront).
+pub const WORKGROUP_SIZE_2D: u32 = 8;
+/// Workgroup size of the 1-D passes (ray queries).
+pub const WORKGROUP_SIZE_1D: u32 = 64;
+
+/// Aerial-perspective froxels: N × N × N over the camera's image and depth (Hillaire 2020: 32³).
+pub const AERIAL_PERSPECTIVE_SIZE: u32 = 32;
+/// March steps inside each froxel slice.
+pub const AERIAL_PERSPECTIVE_STEPS_PER_SLICE: u32 = 2;
+/// Default far distance of the froxels. units: m. 128 km reaches past the horizon seen from a
+/// mountain (113 km from 1 km up) while the quadratic slices keep the first one 125 m deep.
+pub const AERIAL_PERSPECTIVE_DISTANCE_M: f32 = 128_000.0;
+
+/// `DensityProfile` variants.
+pub const PROFILE_CONSTANT: u32 = 0;
+pub const PROFILE_EXPONENTIAL: u32 = 1;
+pub const PROFILE_TENT: u32 = 2;
+pub const PROFILE_NORMALISED_EXPONENTIAL: u32 = 3;
+pub const PROFILE_NORMALISED_MIE: u32 = 4;
+
+/// `PhaseFunction` variants.
+pub const PHASE_ISOTROPIC: u32 = 0;
+pub const PHASE_RAYLEIGH: u32 = 1;
+pub const PHASE_HENYEY_GREENSTEIN: u32 = 2;
+pub const PHASE_CORNETTE_SHANKS: u32 = 3;
+
+/// `MultipleScatteringMode` variants.
+pub const MULTIPLE_SCATTERING_NONE: u32 = 0;
+pub const MULTIPLE_SCATTERING_APPROX: u32 = 1;
+pub const MULTIPLE_SCATTERING_LUT: u32 = 2;
+
+/// `CameraModel` variants.
+pub const CAMERA_PERSPECTIVE: u32 = 0;
+pub const CAMERA_FISHEYE: u32 = 1;
+pub const CAMERA_EQUIRECT: u32 = 2;
+
+/// A constant's WGSL value.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum WgslValue {
+    U32(u32),
+    F32(f32),
+}
+
+fn u(x: usize) -> WgslValue {
+    WgslValue::U32(u32::try_from(x).expect("shared constant fits in u32"))
+}
+
+/// Every shared constant, by its name in both languages.
+pub fn shared_constants() -> Vec<(&'static str, WgslValue)> {
+    use WgslValue::{F32, U32};
+    vec![
+        ("TRANSMITTANCE_LUT_WIDTH", u(TRANSMITTANCE_LUT_WIDTH)),
+        ("TRANSMITTANCE_LUT_HEIGHT", u(TRANSMITTANCE_LUT_HEIGHT)),
+        ("MULTIPLE_SCATTERING_LUT_SIZE", u(MULTIPLE_SCATTERING_LUT_SIZE)),
+        ("SKY_VIEW_LUT_WIDTH", u(SKY_VIEW_LUT_WIDTH)),
+        ("SKY_VIEW_LUT_HEIGHT", u(SKY_VIEW_LUT_HEIGHT)),
+        ("GROUND_IRRADIANCE_SIZE", u(GROUND_IRRADIANCE_SIZE)),
+        ("GROUND_IRRADIANCE_MU_SAMPLES", u(GROUND_IRRADIANCE_MU_SAMPLES)),
+        ("GROUND_IRRADIANCE_PHI_SAMPLES", u(GROUND_IRRADIANCE_PHI_SAMPLES)),
+        ("MS_SPHERE_MU_SAMPLES", u(MS_SPHERE_MU_SAMPLES)),
+        ("MS_SPHERE_PHI_SAMPLES", u(MS_SPHERE_PHI_SAMPLES)),
+        ("MS_MARCH_STEPS", u(MS_MARCH_STEPS)),
+        ("LIGHT_PATH_SEGMENTS", u(LIGHT_PATH_SEGMENTS)),
+        ("MAX_CONSTITUENTS", u(MAX_CONSTITUENTS)),
+        ("MAX_BODIES", u(MAX_BODIES)),
+        ("MAX_LIGHTS", u(MAX_LIGHTS)),
+        ("WORKGROUP_SIZE_2D", U32(WORKGROUP_SIZE_2D)),
+        ("WORKGROUP_SIZE_1D", U32(WORKGROUP_SIZE_1D)),
+        ("AERIAL_PERSPECTIVE_SIZE", U32(AERIAL_PERSPECTIVE_SIZE)),
+        ("AERIAL_PERSPECTIVE_STEPS_PER_SLICE", U32(AERIAL_PERSPECTIVE_STEPS_PER_SLICE)),
+        ("REFRACTION_BAND", F32(REFRACTION_BAND as f32)),
+        ("PI", F32(std::f32::consts::PI)),
+        ("PROFILE_CONSTANT", U32(PROFILE_CONSTANT)),
+        ("PROFILE_EXPONENTIAL", U32(PROFILE_EXPONENTIAL)),
+        ("PROFILE_TENT", U32(PROFILE_TENT)),
+        ("PROFILE_NORMALISED_EXPONENTIAL", U32(PROFILE_NORMALISED_EXPONENTIAL)),
+        ("PROFILE_NORMALISED_MIE", U32(PROFILE_NORMALISED_MIE)),
+        ("PHASE_ISOTROPIC", U32(PHASE_ISOTROPIC)),
+        ("PHASE_RAYLEIGH", U32(PHASE_RAYLEIGH)),
+        ("PHASE_HENYEY_GREENSTEIN", U32(PHASE_HENYEY_GREENSTEIN)),
+        ("PHASE_CORNETTE_SHANKS", U32(PHASE_CORNETTE_SHANKS)),
+        ("MULTIPLE_SCATTERING_NONE", U32(MULTIPLE_SCATTERING_NONE)),
+        ("MULTIPLE_SCATTERING_APPROX", U32(MULTIPLE_SCATTERING_APPROX)),
+        ("MULTIPLE_SCATTERING_LUT", U32(MULTIPLE_SCATTERING_LUT)),
+        ("CAMERA_PERSPECTIVE", U32(CAMERA_PERSPECTIVE)),
+        ("CAMERA_FISHEYE", U32(CAMERA_FISHEYE)),
+        ("CAMERA_EQUIRECT", U32(CAMERA_EQUIRECT)),
+    ]
+}
+
+/// The WGSL `const` block of `shared_constants`, generated at pipeline creation.
+pub fn wgsl_constants() -> String {
+    let mut s = String::from("// Generated from the Rust constants (skyscatter-gpu constants.rs): do not edit.\n");
+    for (name, value) in shared_constants() {
+        match value {
+            WgslValue::U32(x) => s.push_str(&format!("const {name}: u32 = {x}u;\n")),
+            // `{:?}` prints the shortest decimal that rounds back to the same f32.
+            WgslValue::F32(x) => s.push_str(&format!("const {name}: f32 = {x:?};\n")),
+        }
+    }
+    s
+}

@@ -1,0 +1,217 @@
+//! Headless use: a device of its own, pictures and ray queries read back to the host.
+
+use crate::renderer::{Path, SkyRenderer};
+use crate::uniforms::Ray;
+use glam::DVec3;
+use skyscatter::scattering::LightSource;
+use skyscatter::Error;
+use skyscatter::Scene;
+
+/// The one line a user sees when no adapter is found.
+pub const NO_ADAPTER: &str = "no GPU adapter found: install a Vulkan driver (Debian: mesa-vulkan-drivers)";
+
+/// A device and queue of its own, for headless rendering.
+pub struct Gpu {
+    pub instance: wgpu::Instance,
+    pub adapter: wgpu::Adapter,
+    pub device: wgpu::Device,
+    pub queue: wgpu::Queue,
+    /// Whether the device was created with timestamp queries.
+    pub timestamps: bool,
+}
+
+impl Gpu {
+    /// The best adapter Vulkan (or the browser's WebGPU) offers; a typed error naming the
+    /// missing driver when there is none.
+    pub fn new() -> Result<Self, Error> {
+        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+        if std::env::var_os("WGPU_BACKEND").is_none() {
+            desc.backends = wgpu::Backends::VULKAN | wgpu::Backends::BROWSER_WEBGPU;
+        }
+        let instance = wgpu::Instance::new(desc);
+        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::HighPerformance,
+            ..Default::default()
+        }))
+        .map_err(|_| Error::Output(NO_ADAPTER.into()))?;
+        let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY);
+        let required_features = if timestamps { wgpu::Features::TIMESTAMP_QUERY } else { wgpu::Features::empty() };
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("skyscatter"),
+            required_features,
+            required_limits: wgpu::Limits::default(),
+            ..Default::default()
+        }))
+        .map_err(|e| Error::Output(format!("GPU device request failed on {}: {e}", adapter.get_info().name)))?;
+        Ok(Self { instance, adapter, device, queue, timestamps })
+    }
+
+    /// "name (backend, driver)".
+    pub fn adapter_name(&self) -> String {
+        let i = self.adapter.get_info();
+        let driver =
+            if i.driver_info.is_empty() { i.driver.clone() } else { format!("{} {}", i.driver, i.driver_info) };
+        format!("{} ({:?}, {})", i.name, i.backend, driver.trim())
+    }
+
+    /// Block until the queue is idle.
+    pub fn wait(&self) {
+        let _ = self.device.poll(wgpu::PollType::Wait { submission_index: None, timeout: None });
+    }
+}
+
+/// A picture read back: linear radiance, rows top to bottom.
+pub struct Image {
+    pub width: u32,
+    pub height: u32,
+    pub pixels: Vec<[f32; 3]>,
+    pub path: Path,
+}
+
+/// An Rgba32Float storage texture of `width × height` with copy-out.
+pub fn output_texture(device: &wgpu::Device, width: u32, height: u32) -> wgpu::Texture {
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("picture"),
+        size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: wgpu::TextureFormat::Rgba32Float,
+        usage: wgpu::TextureUsages::STORAGE_BINDING
+            | wgpu::TextureUsages::COPY_SRC
+            | wgpu::TextureUsages::TEXTURE_BINDING,
+        view_formats: &[],
+    })
+}
+
+/// Read a buffer back (it must have MAP_READ usage).
+pub fn read_buffer(gpu: &Gpu, buffer: &wgpu::Buffer) -> Vec<u8> {
+    let slice = buffer.slice(..);
+    let (tx, rx) = std::sync::mpsc::channel();
+    slice.map_async(wgpu::MapMode::Read, move |r| {
+        let _ = tx.send(r);
+    });
+    gpu.wait();
+    rx.recv().expect("map callback").expect("buffer mapping");
+    let bytes = slice.get_mapped_range().expect("mapped range").to_vec();
+    buffer.unmap();
+    bytes
+}
+
+/// Copy an Rgba32Float texture to the host as RGB rows.
+pub fn read_rgba32f(gpu: &Gpu, texture: &wgpu::Texture, width: u32, height: u32) -> Vec<[f32; 3]> {
+    let row = width * 16;
+    let padded = row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+    let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("readback"),
+        size: padded as u64 * height as u64,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let mut encoder = gpu.device.create_command_encoder(&Default::default());
+    encoder.copy_texture_to_buffer(
+        wgpu::TexelCopyTextureInfo {
+            texture,
+            mip_level: 0,
+            origin: wgpu::Origin3d::ZERO,
+            aspect: wgpu::TextureAspect::All,
+        },
+        wgpu::TexelCopyBufferInfo {
+            buffer: &buffer,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(padded),
+                rows_per_image: Some(height),
+            },
+        },
+        wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
+    );
+    gpu.queue.submit([encoder.finish()]);
+    let bytes = read_buffer(gpu, &buffer);
+    let mut out = Vec::with_capacity((width * height) as usize);
+    for j in 0..height as usize {
+        let line: &[f32] = bytemuck::cast_slice(&bytes[j * padded as usize..j * padded as usize + row as usize]);
+        out.extend(line.chunks_exact(4).map(|p| [p[0], p[1], p[2]]));
+    }
+    out
+}
+
+/// Render `scene` with its camera and read the picture back.
+pub fn render_image(gpu: &Gpu, renderer: &mut SkyRenderer, scene: &Scene) -> Result<Image, Error> {
+    let path = renderer.update(scene)?;
+    let (width, height) = renderer.size().expect("prepared");
+    let texture = output_texture(&gpu.device, width, height);
+    let view = texture.create_view(&Default::default());
+    let mut encoder = gpu.device.create_command_encoder(&Default::default());
+    renderer.record(&mut encoder, &view);
+    gpu.queue.submit([encoder.finish()]);
+    let pixels = read_rgba32f(gpu, &texture, width, height);
+    Ok(Image { width, height, pixels, path })
+}
+
+/// Rays per dispatch: the 1-D dispatch limit (65535 workgroups of 64) rounded down.
+const RAYS_PER_BATCH: usize = 1 << 21;
+
+/// Diffuse radiance along rays (scene frame, origin and unit direction), lit by `lights`
+/// (`skyscatter radiance`'s unit-irradiance suns). Origins within 1 mm of a body's surface are
+/// put just above it, as the CPU command does; in f32 "just above" is the next representable
+/// radius (0.5 m on Earth), since 1 mm above 6.36e6 m rounds back onto the sphere.
+pub fn radiance(
+    gpu: &Gpu,
+    renderer: &mut SkyRenderer,
+    scene: &Scene,
+    lights: &[LightSource],
+    rays: &[(DVec3, DVec3)],
+) -> Result<Vec<[f32; 3]>, Error> {
+    let mut out = Vec::with_capacity(rays.len());
+    for batch in rays.chunks(RAYS_PER_BATCH) {
+        let data: Vec<Ray> = batch
+            .iter()
+            .map(|&(o, d)| {
+                let mut o = o;
+                for b in &scene.bodies {
+                    let rel = o - b.centre_m;
+                    let h = rel.length() - b.radius_m;
+                    if h.abs() <= 1e-3 {
+                        let n = rel.normalize();
+                        let r32 = b.radius_m as f32;
+                        let lifted = f32::from_bits(r32.to_bits() + 1).max((b.radius_m + 1e-3) as f32);
+                        o = b.centre_m + n * lifted as f64;
+                    }
+                }
+                Ray {
+                    origin: [o.x as f32, o.y as f32, o.z as f32, 0.0],
+                    direction: [d.x as f32, d.y as f32, d.z as f32, 0.0],
+                }
+            })
+            .collect();
+        renderer.update_for_rays(scene, lights, batch.len() as u32)?;
+        use wgpu::util::DeviceExt;
+        let rays_buffer = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("rays"),
+            contents: bytemuck::cast_slice(&data),
+            usage: wgpu::BufferUsages::STORAGE,
+        });
+        let size = (batch.len() * 16) as u64;
+        let out_buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("radiance"),
+            size,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
+        let readback = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("radiance readback"),
+            size,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let mut encoder = gpu.device.create_command_encoder(&Default::default());
+        renderer.record_radiance_rays(&mut encoder, &rays_buffer, &out_buffer);
+        encoder.copy_buffer_to_buffer(&out_buffer, 0, &readback, 0, size);
+        gpu.queue.submit([encoder.finish()]);
+        let bytes = read_buffer(gpu, &readback);
+        let values: &[f32] = bytemuck::cast_slice(&bytes);
+        out.extend(values.chunks_exact(4).map(|p| [p[0], p[1], p[2]]));
+    }
+    Ok(out)
+}

@@ -1,0 +1,490 @@
+//! `SkyRenderer`: the library API for other wgpu programs.
+//!
+//! Created from the caller's device and queue; `update` takes a `skyscatter::Scene` (its camera,
+//! suns and bodies); `record` records every pass into the caller's encoder and writes the picture
+//! (linear radiance, the scene's radiance unit) into the caller's storage texture;
+//! `record_aerial_perspective` adds the atmosphere between the camera and the caller's own
+//! geometry, from its colour and depth buffers.
+//!
+//! Two paths, chosen as the CPU renderer chooses (`SkyView::applies`):
+//! - the LUT path (Hillaire 2020) where one body, one parallel sun and a camera inside the
+//!   atmosphere allow it: transmittance, ground irradiance, multiple-scattering, sky-view and
+//!   aerial-perspective tables, then one cheap lookup per pixel;
+//! - the ray-march path otherwise (space views, several bodies, eclipses): the tables of every
+//!   body's atmosphere, then the full march per pixel.
+//!
+//! Every table is rebuilt by every `record`: the whole rebuild is a few compute passes, cheap
+//! enough to do each frame, so a changed parameter can never leave a stale table behind.
+
+use crate::bindings::{Resource, LUT_FORMAT};
+use crate::constants::*;
+use crate::shaders::Pass;
+use crate::uniforms::{scene_lights, scene_uniforms, validate_for_gpu, DepthProjection, SceneUniforms};
+use glam::DVec3;
+use skyscatter::render::CameraRig;
+use skyscatter::scattering::LightSource;
+use skyscatter::scene::{RenderPath, Scene};
+use skyscatter::Error;
+use std::collections::HashMap;
+
+/// Which integrator draws the picture.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Path {
+    /// Hillaire's tables with the sky-view LUT.
+    Lut,
+    /// Per-pixel ray march.
+    RayMarch,
+}
+
+impl Path {
+    /// As the CPU's `Renderer::path_name`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Path::Lut => "sky-view",
+            Path::RayMarch => "march",
+        }
+    }
+}
+
+/// Whether the LUT path can draw the scene from `camera` (mirrors `SkyView::applies`).
+pub fn lut_path_applies(scene: &Scene, lights: &[LightSource], camera: DVec3) -> bool {
+    scene.bodies.len() == 1
+        && lights.len() == 1
+        && lights[0].position.is_none()
+        && scene.bodies[0]
+            .atmosphere
+            .as_ref()
+            .is_some_and(|a| (camera - scene.bodies[0].centre_m).length() < a.top_radius)
+}
+
+/// The path `scene.render.path` asks for, with the CPU renderer's error when the sky view is
+/// forced where it cannot apply.
+pub fn choose_path(scene: &Scene, lights: &[LightSource], camera: DVec3) -> Result<Path, Error> {
+    let applies = lut_path_applies(scene, lights, camera);
+    match scene.render.path {
+        RenderPath::Auto => Ok(if applies { Path::Lut } else { Path::RayMarch }),
+        RenderPath::March => Ok(Path::RayMarch),
+        RenderPath::SkyView if applies => Ok(Path::Lut),
+        RenderPath::SkyView => Err(Error::invalid(
+            "render.path",
+            "sky-view",
+            "march or auto for this scene: the sky-view LUT needs one body, one parallel sun and the camera inside the atmosphere",
+        )),
+    }
+}
+
+struct Table {
+    _texture: wgpu::Texture,
+    view: wgpu::TextureView,
+}
+
+fn table(
+    device: &wgpu::Device,
+    label: &str,
+    size: wgpu::Extent3d,
+    dimension: wgpu::TextureDimension,
+    view: wgpu::TextureViewDimension,
+) -> Table {
+    let texture = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size,
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension,
+        format: LUT_FORMAT,
+        usage: wgpu::TextureUsages::STORAGE_BINDING
+            | wgpu::TextureUsages::TEXTURE_BINDING
+            | wgpu::TextureUsages::COPY_SRC,
+        view_formats: &[],
+    });
+    let view = texture.create_view(&wgpu::TextureViewDescriptor { dimension: Some(view), ..Default::default() });
+    Table { _texture: texture, view }
+}
+
+/// The prepared frame: what `update` computed.
+#[derive(Clone, Copy)]
+struct Frame {
+    uniforms: SceneUniforms,
+    path: Path,
+}
+
+/// The GPU renderer. See the module docs.
+pub struct SkyRenderer {
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    output_format: wgpu::TextureFormat,
+    layouts: HashMap<Pass, wgpu::BindGroupLayout>,
+    pipelines: HashMap<Pass, wgpu::ComputePipeline>,
+    scene_buffer: wgpu::Buffer,
+    transmittance: Table,
+    multiple_scattering: Table,
+    /// Bound as the readable MS table while the MS pass writes the real one (see
+    /// `multiple_scattering_lut.wgsl`).
+    multiple_scattering_placeholder: Table,
+    ground_irradiance: wgpu::Buffer,
+    sky_view: Table,
+    aerial_inscattering: Table,
+    aerial_transmittance: Table,
+    /// Bind groups of the table passes, which bind only the renderer's own resources.
+    table_groups: HashMap<Pass, wgpu::BindGroup>,
+    depth: DepthProjection,
+    frame: Option<Frame>,
+}
+
+impl SkyRenderer {
+    /// Compile every pass for pictures in `output_format` (`Rgba16Float` or `Rgba32Float`,
+    /// a storage-capable format for the targets given to `record`).
+    pub fn new(device: &wgpu::Device, queue: &wgpu::Queue, output_format: wgpu::TextureFormat) -> Self {
+        let _ = crate::bindings::wgsl_texel_format(output_format);
+        let mut layouts = HashMap::new();
+        let mut pipelines = HashMap::new();
+        let mut modules: HashMap<&'static str, wgpu::ShaderModule> = HashMap::new();
+        for pass in Pass::ALL {
+            let entries: Vec<_> = pass.resources().iter().map(|r| r.layout_entry(output_format)).collect();
+            let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some(pass.label()),
+                entries: &entries,
+            });
+            let module = modules.entry(pass.module()).or_insert_with(|| {
+                device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                    label: Some(pass.module()),
+                    source: wgpu::ShaderSource::Wgsl(pass.source(output_format).into()),
+                })
+            });
+            let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some(pass.label()),
+                bind_group_layouts: &[Some(&layout)],
+                immediate_size: 0,
+            });
+            let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(pass.label()),
+                layout: Some(&pipeline_layout),
+                module,
+                entry_point: Some(pass.entry_point()),
+                compilation_options: Default::default(),
+                cache: None,
+            });
+            layouts.insert(pass, layout);
+            pipelines.insert(pass, pipeline);
+        }
+        let scene_buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("scene uniforms"),
+            size: std::mem::size_of::<SceneUniforms>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let layers = MAX_BODIES as u32;
+        let d2 = wgpu::TextureDimension::D2;
+        let array = wgpu::TextureViewDimension::D2Array;
+        let extent =
+            |w: usize, h: usize, d: u32| wgpu::Extent3d { width: w as u32, height: h as u32, depth_or_array_layers: d };
+        let transmittance = table(
+            device,
+            "transmittance LUT",
+            extent(TRANSMITTANCE_LUT_WIDTH, TRANSMITTANCE_LUT_HEIGHT, layers),
+            d2,
+            array,
+        );
+        let multiple_scattering = table(
+            device,
+            "multiple-scattering LUT",
+            extent(MULTIPLE_SCATTERING_LUT_SIZE, MULTIPLE_SCATTERING_LUT_SIZE, layers),
+            d2,
+            array,
+        );
+        let multiple_scattering_placeholder =
+            table(device, "multiple-scattering placeholder", extent(1, 1, layers), d2, array);
+        let sky_view = table(
+            device,
+            "sky-view LUT",
+            extent(SKY_VIEW_LUT_WIDTH, SKY_VIEW_LUT_HEIGHT, 1),
+            d2,
+            wgpu::TextureViewDimension::D2,
+        );
+        let n = AERIAL_PERSPECTIVE_SIZE as usize;
+        let d3 = wgpu::TextureDimension::D3;
+        let aerial_inscattering =
+            table(device, "aerial in-scattering", extent(n, n, n as u32), d3, wgpu::TextureViewDimension::D3);
+        let aerial_transmittance =
+            table(device, "aerial transmittance", extent(n, n, n as u32), d3, wgpu::TextureViewDimension::D3);
+        let ground_irradiance = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("ground sky irradiance"),
+            size: (MAX_BODIES * GROUND_IRRADIANCE_SIZE * 16) as u64,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
+        let mut renderer = Self {
+            device: device.clone(),
+            queue: queue.clone(),
+            output_format,
+            layouts,
+            pipelines,
+            scene_buffer,
+            transmittance,
+            multiple_scattering,
+            multiple_scattering_placeholder,
+            ground_irradiance,
+            sky_view,
+            aerial_inscattering,
+            aerial_transmittance,
+            table_groups: HashMap::new(),
+            depth: DepthProjection::default(),
+            frame: None,
+        };
+        for pass in [
+            Pass::TransmittanceLut,
+            Pass::GroundIrradianceSingle,
+            Pass::MultipleScatteringLut,
+            Pass::GroundIrradianceMultiple,
+            Pass::SkyViewLut,
+            Pass::AerialPerspectiveLut,
+        ] {
+            let group = renderer.bind_group(pass, &[]);
+            renderer.table_groups.insert(pass, group);
+        }
+        renderer
+    }
+
+    pub fn device(&self) -> &wgpu::Device {
+        &self.device
+    }
+
+    pub fn output_format(&self) -> wgpu::TextureFormat {
+        self.output_format
+    }
+
+    /// The renderer's own resource behind `r` as bound in `pass`.
+    fn own_resource(&self, r: Resource, pass: Pass) -> Option<wgpu::BindingResource<'_>> {
+        Some(match r {
+            Resource::Scene => self.scene_buffer.as_entire_binding(),
+            Resource::TransmittanceLut | Resource::TransmittanceLutOut => {
+                wgpu::BindingResource::TextureView(&self.transmittance.view)
+            }
+            Resource::MultipleScatteringLut if pass == Pass::MultipleScatteringLut => {
+                wgpu::BindingResource::TextureView(&self.multiple_scattering_placeholder.view)
+            }
+            Resource::MultipleScatteringLut | Resource::MultipleScatteringLutOut => {
+                wgpu::BindingResource::TextureView(&self.multiple_scattering.view)
+            }
+            Resource::GroundIrradiance | Resource::GroundIrradianceOut => self.ground_irradiance.as_entire_binding(),
+            Resource::SkyViewLut | Resource::SkyViewLutOut => wgpu::BindingResource::TextureView(&self.sky_view.view),
+            Resource::AerialInscattering | Resource::AerialInscatteringOut => {
+                wgpu::BindingResource::TextureView(&self.aerial_inscattering.view)
+            }
+            Resource::AerialTransmittance | Resource::AerialTransmittanceOut => {
+                wgpu::BindingResource::TextureView(&self.aerial_transmittance.view)
+            }
+            _ => return None,
+        })
+    }
+
+    fn bind_group(&self, pass: Pass, external: &[(Resource, wgpu::BindingResource<'_>)]) -> wgpu::BindGroup {
+        let entries: Vec<wgpu::BindGroupEntry> = pass
+            .resources()
+            .into_iter()
+            .map(|r| {
+                let resource = self
+                    .own_resource(r, pass)
+                    .or_else(|| external.iter().find(|(e, _)| *e == r).map(|(_, b)| b.clone()))
+                    .unwrap_or_else(|| panic!("pass {} needs {:?}", pass.label(), r));
+                wgpu::BindGroupEntry { binding: r.binding(), resource }
+            })
+            .collect();
+        self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some(pass.label()),
+            layout: &self.layouts[&pass],
+            entries: &entries,
+        })
+    }
+
+    /// Set how `record_aerial_perspective` reads depth values (default: reversed infinite
+    /// depth, near plane 0.1 m). Takes effect at the next `update`.
+    pub fn set_depth_projection(&mut self, depth: DepthProjection) {
+        self.depth = depth;
+    }
+
+    /// Prepare a frame of `scene` seen by its own camera, lit by its suns.
+    pub fn update(&mut self, scene: &Scene) -> Result<Path, Error> {
+        let rig = CameraRig::from_scene(scene);
+        let lights = scene_lights(scene);
+        self.update_with(scene, &rig, &lights)
+    }
+
+    /// Prepare a frame of `scene` seen by `rig`, lit by `lights` (e.g. an application's own
+    /// camera, or the unit-irradiance suns of a radiance query).
+    pub fn update_with(&mut self, scene: &Scene, rig: &CameraRig, lights: &[LightSource]) -> Result<Path, Error> {
+        validate_for_gpu(scene, lights)?;
+        let path = choose_path(scene, lights, rig.position)?;
+        let uniforms = scene_uniforms(scene, rig, lights, rig.position, self.depth);
+        self.queue.write_buffer(&self.scene_buffer, 0, bytemuck::bytes_of(&uniforms));
+        self.frame = Some(Frame { uniforms, path });
+        Ok(path)
+    }
+
+    /// Prepare ray queries (`record_radiance_rays`) in the scene frame (origin at the scene's
+    /// origin), with `ray_count` rays.
+    pub(crate) fn update_for_rays(
+        &mut self,
+        scene: &Scene,
+        lights: &[LightSource],
+        ray_count: u32,
+    ) -> Result<(), Error> {
+        validate_for_gpu(scene, lights)?;
+        let rig = CameraRig::from_scene(scene);
+        let mut uniforms = scene_uniforms(scene, &rig, lights, DVec3::ZERO, self.depth);
+        uniforms.ray_count = ray_count;
+        self.queue.write_buffer(&self.scene_buffer, 0, bytemuck::bytes_of(&uniforms));
+        self.frame = Some(Frame { uniforms, path: Path::RayMarch });
+        Ok(())
+    }
+
+    /// The path of the prepared frame.
+    pub fn path(&self) -> Option<Path> {
+        self.frame.map(|f| f.path)
+    }
+
+    /// The picture size of the prepared frame.
+    pub fn size(&self) -> Option<(u32, u32)> {
+        self.frame.map(|f| (f.uniforms.camera.width, f.uniforms.camera.height))
+    }
+
+    /// The passes `record` records for the prepared frame, in order.
+    pub fn passes(&self) -> Vec<Pass> {
+        let mut passes = vec![
+            Pass::TransmittanceLut,
+            Pass::GroundIrradianceSingle,
+            Pass::MultipleScatteringLut,
+            Pass::GroundIrradianceMultiple,
+        ];
+        match self.path() {
+            Some(Path::Lut) => passes.extend([Pass::SkyViewLut, Pass::AerialPerspectiveLut, Pass::RenderSkyView]),
+            _ => passes.push(Pass::RenderMarch),
+        }
+        passes
+    }
+
+    fn workgroups(&self, pass: Pass, frame: &Frame) -> (u32, u32, u32) {
+        let g = WORKGROUP_SIZE_2D;
+        let bodies = frame.uniforms.body_count.max(1);
+        let (w, h) = (frame.uniforms.camera.width, frame.uniforms.camera.height);
+        match pass {
+            Pass::TransmittanceLut => {
+                ((TRANSMITTANCE_LUT_WIDTH as u32).div_ceil(g), (TRANSMITTANCE_LUT_HEIGHT as u32).div_ceil(g), bodies)
+            }
+            Pass::GroundIrradianceSingle | Pass::GroundIrradianceMultiple => (GROUND_IRRADIANCE_SIZE as u32, bodies, 1),
+            Pass::MultipleScatteringLut => {
+                (MULTIPLE_SCATTERING_LUT_SIZE as u32, MULTIPLE_SCATTERING_LUT_SIZE as u32, bodies)
+            }
+            Pass::SkyViewLut => ((SKY_VIEW_LUT_WIDTH as u32).div_ceil(g), (SKY_VIEW_LUT_HEIGHT as u32).div_ceil(g), 1),
+            Pass::AerialPerspectiveLut => (AERIAL_PERSPECTIVE_SIZE.div_ceil(g), AERIAL_PERSPECTIVE_SIZE.div_ceil(g), 1),
+            Pass::RenderSkyView | Pass::RenderMarch => (w.div_ceil(g), h.div_ceil(g), 1),
+            Pass::RadianceRays => (frame.uniforms.ray_count.div_ceil(WORKGROUP_SIZE_1D), 1, 1),
+            Pass::ApplyAerialPerspective => unreachable!("sized by the caller's buffers"),
+        }
+    }
+
+    fn dispatch(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        pass: Pass,
+        group: &wgpu::BindGroup,
+        size: (u32, u32, u32),
+        timing: Option<(&wgpu::QuerySet, u32)>,
+    ) {
+        let timestamp_writes = timing.map(|(query_set, index)| wgpu::ComputePassTimestampWrites {
+            query_set,
+            beginning_of_pass_write_index: Some(index),
+            end_of_pass_write_index: Some(index + 1),
+        });
+        let mut cpass =
+            encoder.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some(pass.label()), timestamp_writes });
+        cpass.set_pipeline(&self.pipelines[&pass]);
+        cpass.set_bind_group(0, group, &[]);
+        cpass.dispatch_workgroups(size.0, size.1, size.2);
+    }
+
+    fn frame(&self) -> &Frame {
+        self.frame.as_ref().expect("SkyRenderer::update must be called before recording")
+    }
+
+    /// Record every pass of the prepared frame into `encoder`; the picture goes to `target`, a
+    /// view of a `width × height` texture (the scene camera's size) in the renderer's output
+    /// format with `STORAGE_BINDING` usage.
+    pub fn record(&self, encoder: &mut wgpu::CommandEncoder, target: &wgpu::TextureView) {
+        self.record_timed(encoder, target, None);
+    }
+
+    /// `record`, writing each pass's begin and end timestamps into `timing`'s query set from
+    /// its index on, two per pass in the order of `passes()`.
+    pub fn record_timed(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        target: &wgpu::TextureView,
+        timing: Option<(&wgpu::QuerySet, u32)>,
+    ) {
+        let frame = *self.frame();
+        for (k, pass) in self.passes().into_iter().enumerate() {
+            let t = timing.map(|(q, first)| (q, first + 2 * k as u32));
+            let size = self.workgroups(pass, &frame);
+            match self.table_groups.get(&pass) {
+                Some(group) => self.dispatch(encoder, pass, group, size, t),
+                None => {
+                    let group =
+                        self.bind_group(pass, &[(Resource::Output, wgpu::BindingResource::TextureView(target))]);
+                    self.dispatch(encoder, pass, &group, size, t);
+                }
+            }
+        }
+    }
+
+    /// Aerial perspective over the caller's geometry: `color_out = color_in · T + L` per pixel,
+    /// with T and L the froxels' transmittance and in-scattering at the distance `depth` gives
+    /// (see `set_depth_projection`); pixels at the far plane are copied unchanged. `color_in`
+    /// is a float texture, `depth` a depth texture (its depth aspect), `color_out` a storage
+    /// texture in the output format, all three of one size, the frame of the scene's camera.
+    /// Needs a frame on the LUT path whose `record` (which builds the froxels) was recorded
+    /// first.
+    pub fn record_aerial_perspective(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        color_in: &wgpu::TextureView,
+        depth: &wgpu::TextureView,
+        color_out: &wgpu::TextureView,
+        size: (u32, u32),
+    ) {
+        let group = self.bind_group(
+            Pass::ApplyAerialPerspective,
+            &[
+                (Resource::ColorIn, wgpu::BindingResource::TextureView(color_in)),
+                (Resource::DepthIn, wgpu::BindingResource::TextureView(depth)),
+                (Resource::ColorOut, wgpu::BindingResource::TextureView(color_out)),
+            ],
+        );
+        let g = WORKGROUP_SIZE_2D;
+        self.dispatch(encoder, Pass::ApplyAerialPerspective, &group, (size.0.div_ceil(g), size.1.div_ceil(g), 1), None);
+    }
+
+    /// Record the tables and the radiance of `count` rays from `rays` (array of `uniforms::Ray`)
+    /// into `out` (array of vec4<f32>).
+    pub(crate) fn record_radiance_rays(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        rays: &wgpu::Buffer,
+        out: &wgpu::Buffer,
+    ) {
+        let frame = *self.frame();
+        for pass in [
+            Pass::TransmittanceLut,
+            Pass::GroundIrradianceSingle,
+            Pass::MultipleScatteringLut,
+            Pass::GroundIrradianceMultiple,
+        ] {
+            self.dispatch(encoder, pass, &self.table_groups[&pass], self.workgroups(pass, &frame), None);
+        }
+        let group = self.bind_group(
+            Pass::RadianceRays,
+            &[(Resource::Rays, rays.as_entire_binding()), (Resource::RadianceOut, out.as_entire_binding())],
+        );
+        self.dispatch(encoder, Pass::RadianceRays, &group, self.workgroups(Pass::RadianceRays, &frame), None);
+    }
+}

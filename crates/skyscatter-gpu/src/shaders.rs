@@ -1,0 +1,212 @@
+//! The WGSL sources and how they are put together.
+//!
+//! WGSL has no `#include`. Each file under `src/shaders/` is a module named like the Rust module
+//! it mirrors (`phase.wgsl` / `phase.rs`); `MODULES` lists, for each, the modules it calls and
+//! the resources it binds. A pass's shader is plain concatenation in a fixed order:
+//!
+//! 1. the generated constants (`constants::wgsl_constants`),
+//! 2. `types.wgsl`,
+//! 3. the generated bindings of every resource the pass's modules use, plus its outputs,
+//! 4. the modules the entry module needs, transitively, in `MODULES` order,
+//! 5. the entry module.
+//!
+//! WGSL lets a function call one declared later in the module, so the order only has to be
+//! fixed, not topological; the concatenation is all the preprocessing there is.
+
+use crate::bindings::Resource;
+use crate::constants::wgsl_constants;
+
+/// One WGSL file.
+#[derive(Clone, Copy, Debug)]
+pub struct Module {
+    pub name: &'static str,
+    pub source: &'static str,
+    /// Modules whose functions this one calls.
+    pub requires: &'static [&'static str],
+    /// Resources its functions read.
+    pub binds: &'static [Resource],
+}
+
+macro_rules! module {
+    ($name:literal, [$($req:literal),*], [$($res:ident),*]) => {
+        Module {
+            name: $name,
+            source: include_str!(concat!("shaders/", $name, ".wgsl")),
+            requires: &[$($req),*],
+            binds: &[$(Resource::$res),*],
+        }
+    };
+}
+
+/// Every module, libraries first and passes after, in concatenation order.
+pub const MODULES: &[Module] = &[
+    module!("types", [], []),
+    module!("geometry", [], []),
+    module!("phase", [], []),
+    module!("density", [], []),
+    module!("atmosphere", ["density", "phase"], [Scene]),
+    module!("lut", [], []),
+    module!("transmittance", ["atmosphere", "geometry", "refraction"], [Scene]),
+    module!("refraction", ["transmittance"], [Scene]),
+    module!("transmittance_table", ["lut", "atmosphere"], [Scene, TransmittanceLut]),
+    module!("multiple_scattering_table", ["lut", "atmosphere"], [Scene, MultipleScatteringLut]),
+    module!("ground_irradiance_table", [], [GroundIrradiance]),
+    module!("multiple_scattering", ["transmittance", "transmittance_table", "multiple_scattering_table"], [Scene]),
+    module!("bodies", ["transmittance", "transmittance_table"], [Scene]),
+    module!("scattering", ["bodies", "multiple_scattering", "ground_irradiance_table"], [Scene]),
+    module!("camera", [], [Scene]),
+    module!("sky_view", ["scattering", "lut"], [Scene, SkyViewLut]),
+    // Passes.
+    module!("transmittance_lut", ["transmittance", "lut"], [Scene]),
+    module!("ground_irradiance", ["multiple_scattering"], [Scene]),
+    module!("multiple_scattering_lut", ["multiple_scattering", "ground_irradiance_table"], [Scene]),
+    module!("sky_view_lut", ["scattering", "lut"], [Scene]),
+    module!("aerial_perspective_lut", ["scattering", "camera"], [Scene]),
+    module!("render_sky_view", ["sky_view", "camera"], [Scene]),
+    module!("render_march", ["scattering", "camera"], [Scene]),
+    module!("radiance_rays", ["scattering"], [Scene, Rays]),
+    module!("apply_aerial_perspective", ["camera"], [Scene, AerialInscattering, AerialTransmittance, ColorIn, DepthIn]),
+];
+
+pub fn module(name: &str) -> &'static Module {
+    MODULES.iter().find(|m| m.name == name).unwrap_or_else(|| panic!("no WGSL module {name}"))
+}
+
+/// `name` and every module it needs, transitively, in `MODULES` order.
+pub fn closure(name: &str) -> Vec<&'static Module> {
+    let mut wanted = vec![name];
+    let mut i = 0;
+    while i < wanted.len() {
+        for r in module(wanted[i]).requires {
+            if !wanted.contains(r) {
+                wanted.push(r);
+            }
+        }
+        i += 1;
+    }
+    MODULES.iter().filter(|m| wanted.contains(&m.name)).collect()
+}
+
+/// The resources `name`'s closure reads, plus `outputs`, each once, in binding order.
+pub fn resources(name: &str, outputs: &[Resource]) -> Vec<Resource> {
+    let mut all: Vec<Resource> =
+        closure(name).iter().flat_map(|m| m.binds.iter().copied()).chain(outputs.iter().copied()).collect();
+    all.sort_by_key(|r| r.binding());
+    all.dedup();
+    all
+}
+
+/// The complete source of module `name` with its needs (see the module docs), binding
+/// `outputs` besides what its modules read. `output_format` is the picture's storage format.
+pub fn assemble(name: &str, outputs: &[Resource], output_format: wgpu::TextureFormat) -> String {
+    let mut s = wgsl_constants();
+    s.push_str("\n// ---- types.wgsl\n");
+    s.push_str(module("types").source);
+    s.push_str("\n// ---- bindings (generated from bindings.rs)\n");
+    for r in resources(name, outputs) {
+        s.push_str(&r.wgsl_binding(output_format));
+    }
+    for m in closure(name).into_iter().filter(|m| m.name != "types") {
+        s.push_str(&format!("\n// ---- {}.wgsl\n", m.name));
+        s.push_str(m.source);
+    }
+    s
+}
+
+/// A compute pass: its module, entry point and the resources it writes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Pass {
+    TransmittanceLut,
+    GroundIrradianceSingle,
+    MultipleScatteringLut,
+    GroundIrradianceMultiple,
+    SkyViewLut,
+    AerialPerspectiveLut,
+    RenderSkyView,
+    RenderMarch,
+    RadianceRays,
+    ApplyAerialPerspective,
+}
+
+impl Pass {
+    pub const ALL: [Pass; 10] = [
+        Pass::TransmittanceLut,
+        Pass::GroundIrradianceSingle,
+        Pass::MultipleScatteringLut,
+        Pass::GroundIrradianceMultiple,
+        Pass::SkyViewLut,
+        Pass::AerialPerspectiveLut,
+        Pass::RenderSkyView,
+        Pass::RenderMarch,
+        Pass::RadianceRays,
+        Pass::ApplyAerialPerspective,
+    ];
+
+    pub fn module(self) -> &'static str {
+        match self {
+            Pass::TransmittanceLut => "transmittance_lut",
+            Pass::GroundIrradianceSingle | Pass::GroundIrradianceMultiple => "ground_irradiance",
+            Pass::MultipleScatteringLut => "multiple_scattering_lut",
+            Pass::SkyViewLut => "sky_view_lut",
+            Pass::AerialPerspectiveLut => "aerial_perspective_lut",
+            Pass::RenderSkyView => "render_sky_view",
+            Pass::RenderMarch => "render_march",
+            Pass::RadianceRays => "radiance_rays",
+            Pass::ApplyAerialPerspective => "apply_aerial_perspective",
+        }
+    }
+
+    pub fn entry_point(self) -> &'static str {
+        match self {
+            Pass::TransmittanceLut => "build_transmittance_lut",
+            Pass::GroundIrradianceSingle => "build_ground_irradiance_single",
+            Pass::GroundIrradianceMultiple => "build_ground_irradiance_multiple",
+            Pass::MultipleScatteringLut => "build_multiple_scattering_lut",
+            Pass::SkyViewLut => "build_sky_view_lut",
+            Pass::AerialPerspectiveLut => "build_aerial_perspective_lut",
+            Pass::RenderSkyView => "render_sky_view",
+            Pass::RenderMarch => "render_march",
+            Pass::RadianceRays => "radiance_rays",
+            Pass::ApplyAerialPerspective => "apply_aerial_perspective",
+        }
+    }
+
+    /// What the pass writes.
+    pub fn outputs(self) -> &'static [Resource] {
+        match self {
+            Pass::TransmittanceLut => &[Resource::TransmittanceLutOut],
+            Pass::GroundIrradianceSingle | Pass::GroundIrradianceMultiple => &[Resource::GroundIrradianceOut],
+            Pass::MultipleScatteringLut => &[Resource::MultipleScatteringLutOut],
+            Pass::SkyViewLut => &[Resource::SkyViewLutOut],
+            Pass::AerialPerspectiveLut => &[Resource::AerialInscatteringOut, Resource::AerialTransmittanceOut],
+            Pass::RenderSkyView | Pass::RenderMarch => &[Resource::Output],
+            Pass::RadianceRays => &[Resource::RadianceOut],
+            Pass::ApplyAerialPerspective => &[Resource::ColorOut],
+        }
+    }
+
+    /// Every resource bound, in binding order.
+    pub fn resources(self) -> Vec<Resource> {
+        resources(self.module(), self.outputs())
+    }
+
+    pub fn source(self, output_format: wgpu::TextureFormat) -> String {
+        assemble(self.module(), self.outputs(), output_format)
+    }
+
+    /// A short label for benchmarks and debuggers.
+    pub fn label(self) -> &'static str {
+        match self {
+            Pass::TransmittanceLut => "transmittance LUT",
+            Pass::GroundIrradianceSingle => "ground irradiance (single)",
+            Pass::MultipleScatteringLut => "multiple-scattering LUT",
+            Pass::GroundIrradianceMultiple => "ground irradiance (with MS)",
+            Pass::SkyViewLut => "sky-view LUT",
+            Pass::AerialPerspectiveLut => "aerial-perspective froxels",
+            Pass::RenderSkyView => "render from sky view",
+            Pass::RenderMarch => "render by ray march",
+            Pass::RadianceRays => "radiance of rays",
+            Pass::ApplyAerialPerspective => "apply aerial perspective",
+        }
+    }
+}

@@ -1,0 +1,91 @@
+// Several bodies (mirrors bodies.rs): light filtered through every atmosphere on its way
+// (`filterLightThroughAtmospheres`), shadows with a penumbra. `x` is frame-relative (camera at
+// 0); each function subtracts the body's centre itself.
+
+/// Transmittance of body `body` for light from the sun (direction ω_s, angular radius α_s) to x.
+/// `use_tables` stands for the Rust `Option<&AtmosphereTables>`: the transmittance LUT serves
+/// the common case (inside the shell, unblocked, out of the refraction band).
+fn body_light_transmittance(body: u32, use_tables: bool, x: Position, omega_s: Direction, alpha_s: Angle) -> Spectrum {
+    let b = scene.bodies[body];
+    let rel = x - b.centre.xyz;
+    let d = length(rel);
+    if (b.has_atmosphere == 0u) {
+        return Spectrum(1.0 - blocked_fraction(b.centre.w, rel, d, omega_s, alpha_s));
+    }
+    let a = b.atmosphere;
+    if (!ray_sphere_segment(rel, omega_s, Position(0.0), a.top_radius).hit) {
+        return Spectrum(1.0);
+    }
+    if (use_tables) {
+        if (d <= a.top_radius && !planet_blocks_ray(a.bottom_radius, rel, omega_s)) {
+            let ca = closest_approach(rel, omega_s, Position(0.0));
+            let in_band = a.has_refraction != 0u && ca.x > 0.0 && ca.y < a.bottom_radius + REFRACTION_BAND;
+            if (!in_band) {
+                return transmittance_to_top(body, d, dot(rel, omega_s) / d);
+            }
+        }
+    }
+    if (a.has_refraction != 0u) {
+        return atmosphere_light_transmittance(body, rel, omega_s, alpha_s);
+    }
+    let f = blocked_fraction(a.bottom_radius, rel, d, omega_s, alpha_s);
+    if (f <= 0.0) {
+        return atmosphere_light_transmittance(body, rel, omega_s, alpha_s);
+    }
+    if (f >= 1.0) {
+        return Spectrum(0.0);
+    }
+    var visible_ray = omega_s;
+    if (planet_blocks_ray(a.bottom_radius, rel, omega_s)) {
+        visible_ray = limb_direction(rel, omega_s, a.bottom_radius);
+    }
+    return straight_transmittance(body, rel, visible_ray) * (1.0 - f);
+}
+
+/// e^(−τ) along a straight ray from `rel` to the top of the shell (no blocking test).
+fn straight_transmittance(atmosphere: u32, rel: Position, omega: Direction) -> Spectrum {
+    let seg = ray_sphere_segment(rel, omega, Position(0.0), scene.bodies[atmosphere].atmosphere.top_radius);
+    if (!seg.hit) {
+        return Spectrum(1.0);
+    }
+    return beer_lambert(optical_depth(atmosphere, rel, omega, seg.t_near, seg.t_far, LIGHT_PATH_SEGMENTS));
+}
+
+/// Fraction of the sun's disc hidden by a sphere of `radius` at distance d.
+fn blocked_fraction(radius: Length, rel: Position, d: Length, omega_s: Direction, alpha_s: Angle) -> Number {
+    if (d <= radius) {
+        return 1.0;
+    }
+    let to_centre = -rel / d;
+    let alpha_b = asin(radius / d);
+    let theta = angle_between(to_centre, omega_s);
+    return disc_overlap_fraction(alpha_s, alpha_b, theta);
+}
+
+/// The direction from `rel` grazing the sphere of `radius`, in the plane of ω and the centre.
+fn limb_direction(rel: Position, omega: Direction, radius: Length) -> Direction {
+    let d = length(rel);
+    let u = -rel / d;
+    var v = omega - u * dot(omega, u);
+    let lv = length(v);
+    v = select(Direction(0.0), v / lv, lv > 0.0);
+    let sin_a = min(radius / d, 1.0);
+    return normalize(u * sqrt(1.0 - sin_a * sin_a) + v * sin_a);
+}
+
+/// The writeup's `filterLightThroughAtmospheres`: the sunlight reaching x after crossing every
+/// body on its way; the transmittances multiply. `skip` leaves one body out (a value ≥
+/// MAX_BODIES skips none); `use_tables` as in `body_light_transmittance`.
+fn filter_light_through_atmospheres(use_tables: bool, x: Position, omega_s: Direction, sun_angular_radius: Angle, skip: u32) -> Spectrum {
+    var t = Spectrum(1.0);
+    for (var i = 0u; i < scene.body_count; i++) {
+        if (i == skip) {
+            continue;
+        }
+        t *= body_light_transmittance(i, use_tables, x, omega_s, sun_angular_radius);
+        if (all(t == Spectrum(0.0))) {
+            break;
+        }
+    }
+    return t;
+}

@@ -1,0 +1,146 @@
+// Look-up-table parameterisations (mirrors lut.rs), each named as the pair it inverts. Texel
+// centres sit at (i + ½)/N.
+//
+// f32 note: differences of squared planet radii (r² − R², ~1e13 m² each) are taken in factored
+// form, (r − R)(r + R), and 1 − μ² as (1 − μ)(1 + μ): the plain forms lose up to 16 % of
+// r² − R² for a camera 2 m above the ground.
+
+fn texture_coord_from_unit_range(x: Number, texture_size: u32) -> Number {
+    return 0.5 / f32(texture_size) + x * (1.0 - 1.0 / f32(texture_size));
+}
+
+fn unit_range_from_texture_coord(u: Number, texture_size: u32) -> Number {
+    return (u - 0.5 / f32(texture_size)) / (1.0 - 1.0 / f32(texture_size));
+}
+
+/// r·sin θ for a ray of zenith cosine `mu` at radius `r`: the impact parameter of its line.
+fn impact_parameter(r: Length, mu: Number) -> Length {
+    return r * sqrt(max((1.0 - mu) * (1.0 + mu), 0.0));
+}
+
+fn distance_to_top_atmosphere_boundary(top_radius: Length, r: Length, mu: Number) -> Length {
+    let b = impact_parameter(r, mu);
+    let discriminant = (top_radius - b) * (top_radius + b);
+    return max(-r * mu + sqrt(max(discriminant, 0.0)), 0.0);
+}
+
+fn distance_to_bottom_atmosphere_boundary(bottom_radius: Length, r: Length, mu: Number) -> Length {
+    let b = impact_parameter(r, mu);
+    let discriminant = (bottom_radius - b) * (bottom_radius + b);
+    return max(-r * mu - sqrt(max(discriminant, 0.0)), 0.0);
+}
+
+fn ray_intersects_ground(bottom_radius: Length, r: Length, mu: Number) -> bool {
+    return mu < 0.0 && impact_parameter(r, mu) <= bottom_radius;
+}
+
+/// Bruneton 2017 transmittance mapping, (r, μ) → (u, v).
+fn transmittance_uv_from_r_mu(bottom_radius: Length, top_radius: Length, r: Length, mu: Number) -> vec2<f32> {
+    let h = sqrt((top_radius - bottom_radius) * (top_radius + bottom_radius));
+    let rho = sqrt(max((r - bottom_radius) * (r + bottom_radius), 0.0));
+    let d = distance_to_top_atmosphere_boundary(top_radius, r, mu);
+    let d_min = top_radius - r;
+    let d_max = rho + h;
+    let x_mu = select(0.0, (d - d_min) / (d_max - d_min), d_max > d_min);
+    let x_r = rho / h;
+    return vec2<f32>(
+        texture_coord_from_unit_range(x_mu, TRANSMITTANCE_LUT_WIDTH),
+        texture_coord_from_unit_range(x_r, TRANSMITTANCE_LUT_HEIGHT),
+    );
+}
+
+/// Inverse of `transmittance_uv_from_r_mu`: (u, v) → (r, μ).
+fn r_mu_from_transmittance_uv(bottom_radius: Length, top_radius: Length, u: Number, v: Number) -> vec2<f32> {
+    let x_mu = unit_range_from_texture_coord(u, TRANSMITTANCE_LUT_WIDTH);
+    let x_r = unit_range_from_texture_coord(v, TRANSMITTANCE_LUT_HEIGHT);
+    let h = sqrt((top_radius - bottom_radius) * (top_radius + bottom_radius));
+    let rho = h * x_r;
+    let r = sqrt(rho * rho + bottom_radius * bottom_radius);
+    let d_min = top_radius - r;
+    let d_max = rho + h;
+    let d = d_min + x_mu * (d_max - d_min);
+    var mu = 1.0;
+    if (d != 0.0) {
+        mu = clamp((h * h - rho * rho - d * d) / (2.0 * r * d), -1.0, 1.0);
+    }
+    return vec2<f32>(r, mu);
+}
+
+/// Hillaire 2020 multiple-scattering mapping, (r, μ_s) → (u, v).
+fn multiple_scattering_uv_from_r_mu_s(bottom_radius: Length, top_radius: Length, r: Length, mu_s: Number) -> vec2<f32> {
+    let x_mu_s = clamp(0.5 + 0.5 * mu_s, 0.0, 1.0);
+    let x_r = clamp((r - bottom_radius) / (top_radius - bottom_radius), 0.0, 1.0);
+    return vec2<f32>(
+        texture_coord_from_unit_range(x_mu_s, MULTIPLE_SCATTERING_LUT_SIZE),
+        texture_coord_from_unit_range(x_r, MULTIPLE_SCATTERING_LUT_SIZE),
+    );
+}
+
+/// Inverse of `multiple_scattering_uv_from_r_mu_s`: (u, v) → (r, μ_s).
+fn r_mu_s_from_multiple_scattering_uv(bottom_radius: Length, top_radius: Length, u: Number, v: Number) -> vec2<f32> {
+    let x_mu_s = unit_range_from_texture_coord(u, MULTIPLE_SCATTERING_LUT_SIZE);
+    let x_r = unit_range_from_texture_coord(v, MULTIPLE_SCATTERING_LUT_SIZE);
+    return vec2<f32>(bottom_radius + x_r * (top_radius - bottom_radius), 2.0 * x_mu_s - 1.0);
+}
+
+/// The sky-view LUT's (width, height) in texels.
+fn sky_view_size() -> vec2<u32> {
+    return vec2<u32>(SKY_VIEW_LUT_WIDTH, SKY_VIEW_LUT_HEIGHT);
+}
+
+/// Hillaire 2020 sky-view mapping: (μ, cos φ) → (u, v), horizon at v = ½, square-root crowding
+/// toward it and toward the sun. `size` is the table's (width, height).
+fn sky_view_uv_from_mu_cos_phi(bottom_radius: Length, r: Length, mu: Number, cos_phi: Number, size: vec2<u32>) -> vec2<f32> {
+    let v_horizon = sqrt(max((r - bottom_radius) * (r + bottom_radius), 0.0));
+    let beta = acos(clamp(v_horizon / r, -1.0, 1.0));
+    let zenith_horizon_angle = PI - beta;
+    let theta = acos(clamp(mu, -1.0, 1.0));
+    var y: f32;
+    if (theta < zenith_horizon_angle) {
+        let c = 1.0 - sqrt(max(1.0 - theta / zenith_horizon_angle, 0.0));
+        y = 0.5 * c;
+    } else {
+        let c = sqrt(clamp((theta - zenith_horizon_angle) / max(beta, 1e-12), 0.0, 1.0));
+        y = 0.5 + 0.5 * c;
+    }
+    let x = sqrt(clamp(0.5 - 0.5 * cos_phi, 0.0, 1.0));
+    return vec2<f32>(texture_coord_from_unit_range(x, size.x), texture_coord_from_unit_range(y, size.y));
+}
+
+/// Inverse of `sky_view_uv_from_mu_cos_phi`: (u, v) → (μ, cos φ).
+fn mu_cos_phi_from_sky_view_uv(bottom_radius: Length, r: Length, u: Number, v: Number, size: vec2<u32>) -> vec2<f32> {
+    let x = clamp(unit_range_from_texture_coord(u, size.x), 0.0, 1.0);
+    let y = clamp(unit_range_from_texture_coord(v, size.y), 0.0, 1.0);
+    let v_horizon = sqrt(max((r - bottom_radius) * (r + bottom_radius), 0.0));
+    let beta = acos(clamp(v_horizon / r, -1.0, 1.0));
+    let zenith_horizon_angle = PI - beta;
+    var theta: f32;
+    if (y < 0.5) {
+        let c = 1.0 - 2.0 * y;
+        theta = zenith_horizon_angle * (1.0 - c * c);
+    } else {
+        let c = 2.0 * y - 1.0;
+        theta = zenith_horizon_angle + beta * c * c;
+    }
+    return vec2<f32>(cos(theta), 1.0 - 2.0 * x * x);
+}
+
+/// `Table2::sample_clamped` on one layer of a 2-D table: bilinear by hand, with clamp-to-edge
+/// and the rows interpolated between restricted to [row0, row1]. By hand rather than by the
+/// sampler because Rgba32Float is not filterable everywhere (WebGPU's `float32-filterable` is
+/// optional) and because hardware filtering keeps only 8 bits of the weights.
+fn sample_table(table: texture_2d_array<f32>, layer: u32, uv: vec2<f32>, size: vec2<u32>, row0: u32, row1: u32) -> Spectrum {
+    let x = clamp(uv.x * f32(size.x) - 0.5, 0.0, f32(size.x - 1u));
+    let y = clamp(uv.y * f32(size.y) - 0.5, f32(row0), f32(row1));
+    let x0 = u32(floor(x));
+    let y0 = u32(floor(y));
+    let x1 = min(x0 + 1u, size.x - 1u);
+    let y1 = min(y0 + 1u, row1);
+    let fx = x - f32(x0);
+    let fy = y - f32(y0);
+    let a = textureLoad(table, vec2<u32>(x0, y0), layer, 0).xyz;
+    let b = textureLoad(table, vec2<u32>(x1, y0), layer, 0).xyz;
+    let c = textureLoad(table, vec2<u32>(x0, y1), layer, 0).xyz;
+    let d = textureLoad(table, vec2<u32>(x1, y1), layer, 0).xyz;
+    return (a * (1.0 - fx) + b * fx) * (1.0 - fy) + (c * (1.0 - fx) + d * fx) * fy;
+}

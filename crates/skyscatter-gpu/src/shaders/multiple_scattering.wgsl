@@ -1,0 +1,102 @@
+// Multiple scattering (mirrors multiple_scattering.rs): the writeup's heuristic (Algorithm 3)
+// and the shared pieces of Hillaire 2020's LUT integrals.
+
+/// Isotropic phase function p_u = 1/(4π). units: sr⁻¹.
+const P_U: f32 = 1.0 / (4.0 * PI);
+
+/// The writeup's `getApproximateMultipleScattering` (Algorithm 3): the soft ambient glow of one
+/// march step per unit sun irradiance. units: m⁻¹ sr⁻¹.
+fn approximate_multiple_scattering(params: ApproximateMultipleScattering, atmosphere: u32, altitude: Length, sigma_s: Spectrum, light_transmittance: Spectrum) -> Spectrum {
+    let density = (sigma_s.x + sigma_s.y + sigma_s.z) / 3.0;
+    if (density < params.min_scattering) {
+        return Spectrum(0.0);
+    }
+    let light = (light_transmittance.x + light_transmittance.y + light_transmittance.z) / 3.0;
+    if (light < params.min_light_transmittance) {
+        return Spectrum(0.0);
+    }
+    let h = normalised_height(altitude, thickness(atmosphere));
+    let height_weight = pow(1.0 - h, params.height_exponent);
+    let tinted = mix(Spectrum(light), light_transmittance, params.light_tint);
+    let tau_s = scene.bodies[atmosphere].atmosphere.vertical_scattering_optical_depth.xyz;
+    return sigma_s * tinted * tau_s * (params.gain * P_U * height_weight);
+}
+
+/// Step k of `march_steps`: (midpoint, length) of the k-th of n steps over [0, t_max] along a ray
+/// from radius-vector x, crowded quadratically toward the line's lowest point. The Rust version
+/// calls a closure per step; WGSL has none, so a loop asks for each step.
+fn march_step(x: Position, omega: Direction, t_max: Length, n: u32, k: u32) -> vec2<f32> {
+    let t_ca = clamp(-dot(x, omega), 0.0, t_max);
+    var n_before = 0u;
+    if (t_max > 0.0) {
+        n_before = min(u32(floor(f32(n) * t_ca / t_max + 0.5)), n);
+    }
+    let n_after = n - n_before;
+    if (k < n_before) {
+        let i = n_before - 1u - k;
+        let u0 = f32(i) / f32(n_before);
+        let u1 = f32(i + 1u) / f32(n_before);
+        let s0 = t_ca - t_ca * u1 * u1;
+        let s1 = t_ca - t_ca * u0 * u0;
+        return vec2<f32>(0.5 * (s0 + s1), s1 - s0);
+    }
+    let i = k - n_before;
+    let rest = t_max - t_ca;
+    let u0 = f32(i) / f32(n_after);
+    let u1 = f32(i + 1u) / f32(n_after);
+    let s0 = t_ca + rest * u0 * u0;
+    let s1 = t_ca + rest * u1 * u1;
+    return vec2<f32>(0.5 * (s0 + s1), s1 - s0);
+}
+
+/// ∫₀^Δ e^(−σ_t s) S ds = S (1 − e^(−σ_t Δ)) / σ_t, limit S Δ as σ_t → 0 (Hillaire 2020 §5.6.3).
+fn integrate_step(source: Spectrum, sigma_t: Spectrum, step_transmittance: Spectrum, dt: Length) -> Spectrum {
+    // 1e-12 m⁻¹ as in the CPU; in f32 the quotient is still accurate there, since 1 − e^(−σΔ)
+    // is taken from the step transmittance computed once.
+    let exact = source * (Spectrum(1.0) - step_transmittance) / max(sigma_t, Spectrum(1e-30));
+    return select(source * dt, exact, sigma_t > Spectrum(1e-12));
+}
+
+/// What `march_planet_ray` gathered: radiance, ∫ σ_s T dt, T to the end, and the ground point.
+struct PlanetRay {
+    radiance: Spectrum,
+    transfer: Spectrum,
+    throughput: Spectrum,
+    ground: Position,
+    hits_ground: bool,
+}
+
+/// March a ray of the planet-only model from x (relative to the centre) with the sun along ω_s,
+/// using `ray_phase_values[0]` as the phase values; `with_psi` adds σ_s Ψ_ms.
+fn march_planet_ray(atmosphere: u32, x: Position, omega: Direction, omega_s: Direction, with_psi: bool) -> PlanetRay {
+    let a = scene.bodies[atmosphere].atmosphere;
+    let r = length(x);
+    let mu = dot(x, omega) / r;
+    let hits_ground = ray_intersects_ground(a.bottom_radius, r, mu);
+    var t_max: f32;
+    if (hits_ground) {
+        t_max = distance_to_bottom_atmosphere_boundary(a.bottom_radius, r, mu);
+    } else {
+        t_max = distance_to_top_atmosphere_boundary(a.top_radius, r, mu);
+    }
+    var out = PlanetRay(Spectrum(0.0), Spectrum(0.0), Spectrum(1.0), x + omega * t_max, hits_ground);
+    for (var k = 0u; k < MS_MARCH_STEPS; k++) {
+        let step = march_step(x, omega, t_max, MS_MARCH_STEPS, k);
+        let t = step.x;
+        let dt = step.y;
+        let p = x + omega * t;
+        let r_p = length(p);
+        let medium = sample_medium(atmosphere, r_p - a.bottom_radius, 0u);
+        let mu_s = dot(p, omega_s) / r_p;
+        let sun = transmittance_to_top(atmosphere, r_p, mu_s);
+        var source = medium.sigma_s_phase * sun;
+        if (with_psi) {
+            source += medium.sigma_s * multiple_scattering(atmosphere, r_p, mu_s);
+        }
+        let step_transmittance = beer_lambert(medium.sigma_t * dt);
+        out.radiance += out.throughput * integrate_step(source, medium.sigma_t, step_transmittance, dt);
+        out.transfer += out.throughput * integrate_step(medium.sigma_s, medium.sigma_t, step_transmittance, dt);
+        out.throughput *= step_transmittance;
+    }
+    return out;
+}

@@ -1,0 +1,179 @@
+// Single scattering by ray marching with the multiple-scattering source terms (mirrors
+// scattering.rs), over scenes of several bodies. Positions are frame-relative (camera at 0).
+
+/// `LightSource::direction_from`: toward the sun from x.
+fn light_direction_from(light: u32, x: Position) -> Direction {
+    let l = scene.lights[light];
+    if (l.disc_radiance.w != 0.0) {
+        return normalize(l.position.xyz - x);
+    }
+    return l.direction.xyz;
+}
+
+/// What a ray gathered (`RaySample`).
+struct RaySample {
+    diffuse: Spectrum,
+    sun: Spectrum,
+    transmittance: Spectrum,
+}
+
+/// In-scattered radiance and transmittance of a march (`Context::in_scattering` returns both).
+struct InScattering {
+    radiance: Spectrum,
+    transmittance: Spectrum,
+}
+
+/// The source term of one march step at `rel` (relative to body i's centre) and its σ_t:
+/// Σ_suns E [σ_s P T_light + multiple scattering]. `ray_phase_values` must hold this ray's
+/// phase values. xyz of `source` in radiance per metre.
+struct StepSource {
+    source: Spectrum,
+    sigma_t: Spectrum,
+}
+
+fn step_source(i: u32, rel: Position) -> StepSource {
+    let body = scene.bodies[i];
+    let a = body.atmosphere;
+    let p = body.centre.xyz + rel;
+    let r = length(rel);
+    let altitude = r - a.bottom_radius;
+    let use_tables = scene.exact_transmittance == 0u;
+    let single_body = scene.body_count == 1u;
+    var out = StepSource(Spectrum(0.0), Spectrum(0.0));
+    for (var l = 0u; l < scene.light_count; l++) {
+        let light = scene.lights[l];
+        let medium = sample_medium(i, altitude, l);
+        out.sigma_t = medium.sigma_t;
+        let omega_s = light_direction_from(l, p);
+        let own = body_light_transmittance(i, use_tables, p, omega_s, light.direction.w);
+        var others = Spectrum(1.0);
+        if (!single_body) {
+            others = filter_light_through_atmospheres(use_tables, p, omega_s, light.direction.w, i);
+        }
+        let t_light = own * others;
+        var s = medium.sigma_s_phase * t_light;
+        if (scene.multiple_scattering_mode == MULTIPLE_SCATTERING_APPROX) {
+            s += approximate_multiple_scattering(a.approximate_multiple_scattering, i, altitude, medium.sigma_s, t_light);
+        } else if (scene.multiple_scattering_mode == MULTIPLE_SCATTERING_LUT) {
+            s += medium.sigma_s * multiple_scattering(i, r, dot(rel, omega_s) / r) * others;
+        }
+        out.source += s * light.irradiance.xyz;
+    }
+    if (scene.light_count == 0u) {
+        out.sigma_t = extinction(i, altitude);
+    }
+    return out;
+}
+
+/// Set `ray_phase_values` for a view ray along `dir` in body i's atmosphere.
+fn set_view_ray_phases(i: u32, dir: Direction) {
+    for (var l = 0u; l < scene.light_count; l++) {
+        set_ray_phase_values(i, l, dot(dir, scene.lights[l].direction.xyz));
+    }
+}
+
+/// March the view ray from `start` for `length` inside body i's atmosphere
+/// (`Context::in_scattering`, with `lights` = the scene's).
+fn in_scattering(i: u32, start: Position, dir: Direction, length: Length) -> InScattering {
+    let centre = scene.bodies[i].centre.xyz;
+    set_view_ray_phases(i, dir);
+    let rel0 = start - centre;
+    var radiance = Spectrum(0.0);
+    var throughput = Spectrum(1.0);
+    let n = scene.view_steps;
+    for (var k = 0u; k < n; k++) {
+        let step = march_step(rel0, dir, length, n, k);
+        let dt = step.y;
+        let s = step_source(i, rel0 + dir * step.x);
+        let step_transmittance = beer_lambert(s.sigma_t * dt);
+        radiance += throughput * integrate_step(s.source, s.sigma_t, step_transmittance, dt);
+        throughput *= step_transmittance;
+    }
+    return InScattering(radiance, throughput);
+}
+
+/// Lambertian radiance of body i at surface point q (`Context::surface_radiance`).
+fn surface_radiance(i: u32, q_in: Position) -> Spectrum {
+    let body = scene.bodies[i];
+    let n = normalize(q_in - body.centre.xyz);
+    // Lifted off the sphere so its own surface does not shadow it by round-off; the CPU lifts
+    // 1 mm, which f32 cannot hold at planet radii, so here 2e-7 of the radius (1.3 m on Earth).
+    let q = body.centre.xyz + n * (body.centre.w * (1.0 + 2e-7));
+    let use_tables = scene.exact_transmittance == 0u;
+    var e = Spectrum(0.0);
+    for (var l = 0u; l < scene.light_count; l++) {
+        let light = scene.lights[l];
+        let omega_s = light_direction_from(l, q);
+        let cos_s = dot(n, omega_s);
+        var others = Spectrum(1.0);
+        if (scene.body_count != 1u) {
+            others = filter_light_through_atmospheres(use_tables, q, omega_s, light.direction.w, i);
+        }
+        var received = Spectrum(0.0);
+        if (cos_s > 0.0) {
+            received += body_light_transmittance(i, use_tables, q, omega_s, light.direction.w) * cos_s;
+        }
+        if (body.has_atmosphere != 0u) {
+            received += ground_sky_irradiance(i, cos_s);
+        }
+        e += received * others * light.irradiance.xyz;
+    }
+    return body.albedo.xyz / PI * e;
+}
+
+/// Radiance arriving at `origin` seen looking along `dir` (`Context::radiance`).
+fn radiance(origin: Position, dir: Direction) -> RaySample {
+    var hit_t = 3.0e38;
+    var hit_body = MAX_BODIES;
+    for (var i = 0u; i < scene.body_count; i++) {
+        let b = scene.bodies[i];
+        let h = ray_sphere_first_hit(origin, dir, b.centre.xyz, b.centre.w);
+        if (h.hit && (hit_body == MAX_BODIES || h.t_near < hit_t)) {
+            hit_t = h.t_near;
+            hit_body = i;
+        }
+    }
+    // Atmosphere segments before the hit, sorted by entry distance (insertion sort: a handful).
+    var seg_t0: array<f32, MAX_BODIES>;
+    var seg_t1: array<f32, MAX_BODIES>;
+    var seg_body: array<u32, MAX_BODIES>;
+    var count = 0u;
+    for (var i = 0u; i < scene.body_count; i++) {
+        let b = scene.bodies[i];
+        if (b.has_atmosphere == 0u) {
+            continue;
+        }
+        let s = ray_sphere_segment(origin, dir, b.centre.xyz, b.atmosphere.top_radius);
+        if (!s.hit || !(s.t_near < hit_t)) {
+            continue;
+        }
+        var k = count;
+        while (k > 0u && seg_t0[k - 1u] > s.t_near) {
+            seg_t0[k] = seg_t0[k - 1u];
+            seg_t1[k] = seg_t1[k - 1u];
+            seg_body[k] = seg_body[k - 1u];
+            k -= 1u;
+        }
+        seg_t0[k] = s.t_near;
+        seg_t1[k] = min(s.t_far, hit_t);
+        seg_body[k] = i;
+        count += 1u;
+    }
+    var sample = RaySample(Spectrum(0.0), Spectrum(0.0), Spectrum(1.0));
+    for (var k = 0u; k < count; k++) {
+        let m = in_scattering(seg_body[k], origin + dir * seg_t0[k], dir, seg_t1[k] - seg_t0[k]);
+        sample.diffuse += sample.transmittance * m.radiance;
+        sample.transmittance *= m.transmittance;
+    }
+    if (hit_body < MAX_BODIES) {
+        sample.diffuse += sample.transmittance * surface_radiance(hit_body, origin + dir * hit_t);
+    } else if (scene.sun_disc != 0u) {
+        for (var l = 0u; l < scene.light_count; l++) {
+            let light = scene.lights[l];
+            if (dot(dir, light_direction_from(l, origin)) >= light.irradiance.w) {
+                sample.sun += sample.transmittance * light.disc_radiance.xyz;
+            }
+        }
+    }
+    return sample;
+}

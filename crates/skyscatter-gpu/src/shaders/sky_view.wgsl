@@ -1,0 +1,66 @@
+// Hillaire 2020 §5.3 sky-view LUT for body 0 and light 0, read back per pixel (mirrors
+// `SkyView::radiance` in render.rs). The camera is at the frame origin.
+
+/// Bilinear in the sky-view LUT with the rows restricted to [row0, row1].
+fn sample_sky_view(uv: vec2<f32>, row0: u32, row1: u32) -> Spectrum {
+    let size = sky_view_size();
+    let x = clamp(uv.x * f32(size.x) - 0.5, 0.0, f32(size.x - 1u));
+    let y = clamp(uv.y * f32(size.y) - 0.5, f32(row0), f32(row1));
+    let x0 = u32(floor(x));
+    let y0 = u32(floor(y));
+    let x1 = min(x0 + 1u, size.x - 1u);
+    let y1 = min(y0 + 1u, row1);
+    let fx = x - f32(x0);
+    let fy = y - f32(y0);
+    let a = textureLoad(sky_view_lut, vec2<u32>(x0, y0), 0).xyz;
+    let b = textureLoad(sky_view_lut, vec2<u32>(x1, y0), 0).xyz;
+    let c = textureLoad(sky_view_lut, vec2<u32>(x0, y1), 0).xyz;
+    let d = textureLoad(sky_view_lut, vec2<u32>(x1, y1), 0).xyz;
+    return (a * (1.0 - fx) + b * fx) * (1.0 - fy) + (c * (1.0 - fx) + d * fx) * fy;
+}
+
+/// `SkyView::radiance`: the table's in-scattering, the ground seen through the transmittance
+/// LUT, the sun disc.
+fn sky_view_radiance(dir: Direction) -> RaySample {
+    let frame = scene.sky_view;
+    let up = frame.up.xyz;
+    let r = frame.up.w;
+    let body = scene.bodies[0];
+    let rb = body.atmosphere.bottom_radius;
+    let mu = dot(dir, up);
+    let horizontal = dir - up * mu;
+    let hl = length(horizontal);
+    var cos_phi = 1.0;
+    if (hl > 1e-12) {
+        cos_phi = clamp(dot(horizontal, frame.sun_horizontal.xyz) / hl, -1.0, 1.0);
+    }
+    let size = sky_view_size();
+    let uv = sky_view_uv_from_mu_cos_phi(rb, r, mu, cos_phi, size);
+    let ground = ray_intersects_ground(rb, r, mu);
+    let half = size.y / 2u;
+    var rows = vec2<u32>(0u, half - 1u);
+    if (ground) {
+        rows = vec2<u32>(half, size.y - 1u);
+    }
+    var sample = RaySample(sample_sky_view(uv, rows.x, rows.y), Spectrum(0.0), Spectrum(1.0));
+    if (ground) {
+        let t = distance_to_bottom_atmosphere_boundary(rb, r, mu);
+        let g = dir * t;
+        let n = normalize(g - body.centre.xyz);
+        // T(camera → ground) = T(ground → top) / T(camera → top), both along −dir.
+        let t_ground = transmittance_to_top(0u, rb, -dot(dir, n));
+        let t_camera = transmittance_to_top(0u, r, -mu);
+        let t_view = min(t_ground / max(t_camera, Spectrum(1e-30)), Spectrum(1.0));
+        sample.transmittance = t_view;
+        sample.diffuse += t_view * surface_radiance(0u, g);
+    } else {
+        sample.transmittance = transmittance_to_top(0u, r, mu);
+        if (scene.sun_disc != 0u) {
+            let light = scene.lights[0];
+            if (dot(dir, light.direction.xyz) >= light.irradiance.w) {
+                sample.sun = sample.transmittance * light.disc_radiance.xyz;
+            }
+        }
+    }
+    return sample;
+}

@@ -1,0 +1,32 @@
+// Pass: the sky-view LUT (`SkyView::build`): in-scattered radiance over view directions in the
+// camera's local frame, azimuth from the sun, for body 0 with the camera inside its atmosphere.
+
+@compute @workgroup_size(WORKGROUP_SIZE_2D, WORKGROUP_SIZE_2D, 1)
+fn build_sky_view_lut(@builtin(global_invocation_id) id: vec3<u32>) {
+    let size = sky_view_size();
+    if (id.x >= size.x || id.y >= size.y) {
+        return;
+    }
+    let frame = scene.sky_view;
+    let up = frame.up.xyz;
+    let r = frame.up.w;
+    let body = scene.bodies[0];
+    let rb = body.atmosphere.bottom_radius;
+    let rel = -body.centre.xyz;
+    let u = (f32(id.x) + 0.5) / f32(size.x);
+    let v = (f32(id.y) + 0.5) / f32(size.y);
+    let mu_cos_phi = mu_cos_phi_from_sky_view_uv(rb, r, u, v, size);
+    let mu = mu_cos_phi.x;
+    let cos_phi = mu_cos_phi.y;
+    let sin_phi = sqrt(max((1.0 - cos_phi) * (1.0 + cos_phi), 0.0));
+    let sin_theta = sqrt(max((1.0 - mu) * (1.0 + mu), 0.0));
+    let dir = normalize(up * mu + (frame.sun_horizontal.xyz * cos_phi + frame.sun_side.xyz * sin_phi) * sin_theta);
+    let seg = ray_sphere_segment(rel, dir, Position(0.0), body.atmosphere.top_radius);
+    var l = Spectrum(0.0);
+    if (seg.hit) {
+        let ground = ray_sphere_first_hit(rel, dir, Position(0.0), rb);
+        let t_end = select(seg.t_far, ground.t_near, ground.hit);
+        l = in_scattering(0u, dir * seg.t_near, dir, min(t_end, seg.t_far) - seg.t_near).radiance;
+    }
+    textureStore(sky_view_lut_out, id.xy, vec4<f32>(l, 1.0));
+}

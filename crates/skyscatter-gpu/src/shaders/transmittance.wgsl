@@ -1,0 +1,101 @@
+// Beer–Lambert transmittance (mirrors transmittance.rs; writeup Algorithm 1). Positions are
+// relative to the planet's centre.
+
+/// 4-point Gauss–Legendre nodes (x) and weights (y) on [−1, 1].
+const GAUSS_LEGENDRE_4 = array<vec2<f32>, 4>(
+    vec2<f32>(-0.8611363115940526, 0.3478548451374538),
+    vec2<f32>(-0.3399810435848563, 0.6521451548625461),
+    vec2<f32>(0.3399810435848563, 0.6521451548625461),
+    vec2<f32>(0.8611363115940526, 0.3478548451374538),
+);
+
+/// σ_t at distance t along x + t ω.
+fn extinction_along(atmosphere: u32, x: Position, omega: Direction, t: Length) -> Spectrum {
+    return extinction(atmosphere, length(x + omega * t) - scene.bodies[atmosphere].atmosphere.bottom_radius);
+}
+
+/// τ = ∫ σ_t ds along x + t ω for t in [t0, t1], in `segments` Gauss–Legendre segments crowded
+/// quadratically toward the line's lowest point (clamped to the segment), where the densest air
+/// is. (The Rust `integrate_dense_at_start` closure is written out for each side.)
+fn optical_depth(atmosphere: u32, x: Position, omega: Direction, t0: Length, t1: Length, segments: u32) -> Spectrum {
+    if (t1 <= t0) {
+        return Spectrum(0.0);
+    }
+    let t_ca = closest_approach(x, omega, Position(0.0)).x;
+    let t_m = clamp(t_ca, t0, t1);
+    let total = t1 - t0;
+    let n_before = min(u32(floor(f32(segments) * (t_m - t0) / total + 0.5)), segments);
+    let n_after = segments - n_before;
+    var tau = Spectrum(0.0);
+    if (t_m > t0) {
+        // Mirrored: from t_m backwards, so the dense end comes first.
+        let n = max(n_before, 1u);
+        let len = t_m - t0;
+        for (var i = 0u; i < n; i++) {
+            let u0 = f32(i) / f32(n);
+            let u1 = f32(i + 1u) / f32(n);
+            let s0 = len * u0 * u0;
+            let s1 = len * u1 * u1;
+            let half = 0.5 * (s1 - s0);
+            let mid = 0.5 * (s0 + s1);
+            for (var k = 0u; k < 4u; k++) {
+                let node = GAUSS_LEGENDRE_4[k];
+                tau += extinction_along(atmosphere, x, omega, t_m - (mid + half * node.x)) * (node.y * half);
+            }
+        }
+    }
+    if (t1 > t_m) {
+        let n = max(n_after, 1u);
+        let len = t1 - t_m;
+        for (var i = 0u; i < n; i++) {
+            let u0 = f32(i) / f32(n);
+            let u1 = f32(i + 1u) / f32(n);
+            let s0 = t_m + len * u0 * u0;
+            let s1 = t_m + len * u1 * u1;
+            let half = 0.5 * (s1 - s0);
+            let mid = 0.5 * (s0 + s1);
+            for (var k = 0u; k < 4u; k++) {
+                let node = GAUSS_LEGENDRE_4[k];
+                tau += extinction_along(atmosphere, x, omega, mid + half * node.x) * (node.y * half);
+            }
+        }
+    }
+    return tau;
+}
+
+/// T = e^(−τ) per channel.
+fn beer_lambert(tau: Spectrum) -> Spectrum {
+    return exp(-tau);
+}
+
+/// The planet's solid sphere blocks the straight ray from x along ω.
+fn planet_blocks_ray(bottom_radius: Length, x: Position, omega: Direction) -> bool {
+    let ca = closest_approach(x, omega, Position(0.0));
+    return ca.x > 0.0 && ca.y < bottom_radius;
+}
+
+/// The writeup's `getAtmosphereLightTransmittance` (Algorithm 1): sunlight left after the path
+/// from the top of the atmosphere to x along ω_s, with the refracted fallback when the planet
+/// blocks the straight path, and the larger of straight and bent where both exist (continuity
+/// across geometric sunset; see transmittance.rs).
+fn atmosphere_light_transmittance(atmosphere: u32, x: Position, omega_s: Direction, sun_angular_radius: Angle) -> Spectrum {
+    let a = scene.bodies[atmosphere].atmosphere;
+    let seg = ray_sphere_segment(x, omega_s, Position(0.0), a.top_radius);
+    if (!seg.hit) {
+        return Spectrum(1.0);
+    }
+    if (planet_blocks_ray(a.bottom_radius, x, omega_s)) {
+        return approximate_refracted_light_transmittance(atmosphere, x, omega_s, sun_angular_radius);
+    }
+    let straight = beer_lambert(optical_depth(atmosphere, x, omega_s, seg.t_near, seg.t_far, LIGHT_PATH_SEGMENTS));
+    if (a.has_refraction != 0u) {
+        let ca = closest_approach(x, omega_s, Position(0.0));
+        if (ca.x > 0.0 && ca.y < a.top_radius) {
+            let bent = refracted_transmittance_for_impact(atmosphere, a.refraction, ca.y, ca.x, sun_angular_radius);
+            if (bent.w > 0.0) {
+                return max(straight, bent.xyz);
+            }
+        }
+    }
+    return straight;
+}

@@ -1,0 +1,26 @@
+// Pass: the transmittance LUT of every body with an atmosphere (layer = body index), exact
+// optical depth to the top at each texel's (r, μ) (`build_transmittance_lut`).
+
+@compute @workgroup_size(WORKGROUP_SIZE_2D, WORKGROUP_SIZE_2D, 1)
+fn build_transmittance_lut(@builtin(global_invocation_id) id: vec3<u32>) {
+    let layer = id.z;
+    if (id.x >= TRANSMITTANCE_LUT_WIDTH || id.y >= TRANSMITTANCE_LUT_HEIGHT || layer >= scene.body_count) {
+        return;
+    }
+    if (scene.bodies[layer].has_atmosphere == 0u) {
+        return;
+    }
+    let a = scene.bodies[layer].atmosphere;
+    let u = (f32(id.x) + 0.5) / f32(TRANSMITTANCE_LUT_WIDTH);
+    let v = (f32(id.y) + 0.5) / f32(TRANSMITTANCE_LUT_HEIGHT);
+    let r_mu = r_mu_from_transmittance_uv(a.bottom_radius, a.top_radius, u, v);
+    let x = Position(0.0, 0.0, r_mu.x);
+    let mu = r_mu.y;
+    let omega = Direction(sqrt(max((1.0 - mu) * (1.0 + mu), 0.0)), 0.0, mu);
+    let s = ray_sphere_intersections(x, omega, Position(0.0), a.top_radius);
+    var t = Spectrum(1.0);
+    if (s.hit) {
+        t = beer_lambert(optical_depth(layer, x, omega, 0.0, max(s.t_far, 0.0), LIGHT_PATH_SEGMENTS));
+    }
+    textureStore(transmittance_lut_out, id.xy, layer, vec4<f32>(t, 1.0));
+}

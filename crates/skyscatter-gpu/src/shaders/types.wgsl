@@ -1,0 +1,151 @@
+// Types shared by every pass. The host mirrors each struct with a `#[repr(C)]` Rust struct in
+// `uniforms.rs`; a test compares every member's offset and size with naga's layout of this file.
+//
+// Conventions (as in the core, `units.rs` and `lut.rs`):
+// - lengths in m, coefficients in m⁻¹, angles in rad, radiance per unit of the suns' irradiance
+//   unit per steradian;
+// - positions are in the scene frame translated so that the camera (or, for ray queries, the
+//   scene origin) is at 0: the host subtracts in f64 before rounding to f32, which keeps
+//   planet-sized coordinates out of the shader wherever the camera is;
+// - r is the distance to a body's centre, mu = cos(view zenith), mu_s = cos(sun zenith),
+//   nu = cos(angle between view and sun directions).
+
+alias Length = f32;
+alias Number = f32;
+alias Angle = f32;
+alias Spectrum = vec3<f32>;
+alias Position = vec3<f32>;
+alias Direction = vec3<f32>;
+
+/// `density::DensityProfile`: `kind` is one of the PROFILE_* constants; `params` holds
+/// (scale_height_m) for exponential, (bottom_m, peak_m, top_m) for a tent, (k) for the
+/// writeup's normalised profiles.
+struct DensityProfile {
+    params: vec4<f32>,
+    kind: u32,
+    pad0: u32,
+    pad1: u32,
+    pad2: u32,
+}
+
+/// `phase::PhaseFunction`: `kind` is one of the PHASE_* constants; `g` per channel (xyz).
+struct PhaseFunction {
+    g: vec4<f32>,
+    kind: u32,
+    pad0: u32,
+    pad1: u32,
+    pad2: u32,
+}
+
+/// `atmosphere::Constituent`. `scattering` already includes the constituent's strength.
+/// units: m⁻¹ (xyz of scattering and absorption).
+struct Constituent {
+    density: DensityProfile,
+    scattering: vec4<f32>,
+    absorption: vec4<f32>,
+    phase: PhaseFunction,
+}
+
+/// `atmosphere::Refraction`, the deviation in rad. units: rad, m.
+struct Refraction {
+    deviation_at_ground: f32,
+    scale_height: f32,
+    pad0: f32,
+    pad1: f32,
+}
+
+/// `atmosphere::ApproximateMultipleScattering`.
+struct ApproximateMultipleScattering {
+    min_scattering: f32,
+    min_light_transmittance: f32,
+    gain: f32,
+    height_exponent: f32,
+    light_tint: f32,
+    pad0: f32,
+    pad1: f32,
+    pad2: f32,
+}
+
+/// `atmosphere::Atmosphere`. units: m (radii).
+struct Atmosphere {
+    bottom_radius: f32,
+    top_radius: f32,
+    constituent_count: u32,
+    has_refraction: u32,
+    refraction: Refraction,
+    approximate_multiple_scattering: ApproximateMultipleScattering,
+    /// τ_s of the whole shell per channel (xyz), `vertical_scattering_optical_depth`.
+    vertical_scattering_optical_depth: vec4<f32>,
+    constituents: array<Constituent, MAX_CONSTITUENTS>,
+}
+
+/// `scene::Body`: `centre` xyz relative to the frame origin, w = radius. units: m.
+struct Body {
+    centre: vec4<f32>,
+    albedo: vec4<f32>,
+    has_atmosphere: u32,
+    pad0: u32,
+    pad1: u32,
+    pad2: u32,
+    atmosphere: Atmosphere,
+}
+
+/// `scattering::LightSource`: `direction` xyz toward the sun, w = angular radius (rad);
+/// `irradiance` xyz, w = cos(angular radius); `disc_radiance` xyz = E/Ω, w = 1 for a sun at a
+/// finite `position` (xyz, frame-relative, m), 0 for a parallel beam.
+struct Light {
+    direction: vec4<f32>,
+    irradiance: vec4<f32>,
+    disc_radiance: vec4<f32>,
+    position: vec4<f32>,
+}
+
+/// `render::CameraRig`: forward.w = field of view (rad); `model` one of the CAMERA_* constants.
+struct Camera {
+    forward: vec4<f32>,
+    right: vec4<f32>,
+    up: vec4<f32>,
+    width: u32,
+    height: u32,
+    model: u32,
+    pad0: u32,
+}
+
+/// The sky-view LUT's frame (`render::SkyView`): the camera's local zenith (w = r), the sun's
+/// horizontal direction and the direction 90° from it.
+struct SkyViewFrame {
+    up: vec4<f32>,
+    sun_horizontal: vec4<f32>,
+    sun_side: vec4<f32>,
+}
+
+/// How a depth value becomes a distance in `apply_aerial_perspective`: x = near plane (m),
+/// y = far plane (m, may be +inf), z = 1 for reversed depth, w = the froxels' far distance (m).
+struct DepthProjection {
+    near: f32,
+    far: f32,
+    reversed: u32,
+    aerial_perspective_distance: f32,
+}
+
+struct SceneUniforms {
+    camera: Camera,
+    sky_view: SkyViewFrame,
+    depth: DepthProjection,
+    body_count: u32,
+    light_count: u32,
+    view_steps: u32,
+    multiple_scattering_mode: u32,
+    sun_disc: u32,
+    exact_transmittance: u32,
+    ray_count: u32,
+    pad0: u32,
+    bodies: array<Body, MAX_BODIES>,
+    lights: array<Light, MAX_LIGHTS>,
+}
+
+/// One query of `radiance_rays`: origin (xyz, frame-relative, m) and unit direction (xyz).
+struct Ray {
+    origin: vec4<f32>,
+    direction: vec4<f32>,
+}

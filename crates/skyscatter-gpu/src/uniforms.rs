@@ -1,0 +1,401 @@
+//! Host mirrors of the WGSL structs in `shaders/types.wgsl`, and their filling from a scene.
+//!
+//! Every struct is `#[repr(C)]` with explicit padding so that its bytes are the WGSL uniform
+//! layout; `tests/layout.rs` compares each member's offset and each struct's size with naga's
+//! layout of `types.wgsl`. Positions are made relative to a frame origin (the camera) in f64
+//! before they are rounded to f32.
+
+use crate::constants::*;
+use bytemuck::{Pod, Zeroable};
+use glam::DVec3;
+use skyscatter::density::DensityProfile as CoreDensity;
+use skyscatter::phase::PhaseFunction as CorePhase;
+use skyscatter::render::CameraRig;
+use skyscatter::scattering::LightSource;
+use skyscatter::scene::{CameraModel, MultipleScatteringMode, Scene};
+use skyscatter::Error;
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct DensityProfile {
+    pub params: [f32; 4],
+    pub kind: u32,
+    pub pad0: u32,
+    pub pad1: u32,
+    pub pad2: u32,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct PhaseFunction {
+    pub g: [f32; 4],
+    pub kind: u32,
+    pub pad0: u32,
+    pub pad1: u32,
+    pub pad2: u32,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct Constituent {
+    pub density: DensityProfile,
+    pub scattering: [f32; 4],
+    pub absorption: [f32; 4],
+    pub phase: PhaseFunction,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct Refraction {
+    /// units: rad.
+    pub deviation_at_ground: f32,
+    /// units: m.
+    pub scale_height: f32,
+    pub pad0: f32,
+    pub pad1: f32,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct ApproximateMultipleScattering {
+    pub min_scattering: f32,
+    pub min_light_transmittance: f32,
+    pub gain: f32,
+    pub height_exponent: f32,
+    pub light_tint: f32,
+    pub pad0: f32,
+    pub pad1: f32,
+    pub pad2: f32,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct Atmosphere {
+    /// units: m.
+    pub bottom_radius: f32,
+    /// units: m.
+    pub top_radius: f32,
+    pub constituent_count: u32,
+    pub has_refraction: u32,
+    pub refraction: Refraction,
+    pub approximate_multiple_scattering: ApproximateMultipleScattering,
+    pub vertical_scattering_optical_depth: [f32; 4],
+    pub constituents: [Constituent; MAX_CONSTITUENTS],
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct Body {
+    /// xyz: centre relative to the frame origin (m); w: radius (m).
+    pub centre: [f32; 4],
+    pub albedo: [f32; 4],
+    pub has_atmosphere: u32,
+    pub pad0: u32,
+    pub pad1: u32,
+    pub pad2: u32,
+    pub atmosphere: Atmosphere,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct Light {
+    /// xyz: toward the sun; w: angular radius (rad).
+    pub direction: [f32; 4],
+    /// xyz: irradiance; w: cos(angular radius).
+    pub irradiance: [f32; 4],
+    /// xyz: E/Ω; w: 1 for a sun at a finite position.
+    pub disc_radiance: [f32; 4],
+    /// xyz: frame-relative position (m) of a nearby sun.
+    pub position: [f32; 4],
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct Camera {
+    /// xyz: view direction; w: field of view (rad).
+    pub forward: [f32; 4],
+    pub right: [f32; 4],
+    pub up: [f32; 4],
+    pub width: u32,
+    pub height: u32,
+    pub model: u32,
+    pub pad0: u32,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct SkyViewFrame {
+    /// xyz: local zenith at the camera; w: the camera's distance r to the centre (m).
+    pub up: [f32; 4],
+    pub sun_horizontal: [f32; 4],
+    pub sun_side: [f32; 4],
+}
+
+/// How `apply_aerial_perspective` turns a depth value into a distance.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct DepthProjection {
+    /// Near plane. units: m. domain: > 0.
+    pub near: f32,
+    /// Far plane. units: m. domain: > near, or +∞ (infinite projection).
+    pub far: f32,
+    /// 1 for reversed depth (near → 1, far → 0), 0 for standard (near → 0, far → 1).
+    pub reversed: u32,
+    /// Far distance of the aerial-perspective froxels. units: m.
+    pub aerial_perspective_distance: f32,
+}
+
+impl Default for DepthProjection {
+    fn default() -> Self {
+        Self { near: 0.1, far: f32::INFINITY, reversed: 1, aerial_perspective_distance: AERIAL_PERSPECTIVE_DISTANCE_M }
+    }
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct SceneUniforms {
+    pub camera: Camera,
+    pub sky_view: SkyViewFrame,
+    pub depth: DepthProjection,
+    pub body_count: u32,
+    pub light_count: u32,
+    pub view_steps: u32,
+    pub multiple_scattering_mode: u32,
+    pub sun_disc: u32,
+    pub exact_transmittance: u32,
+    pub ray_count: u32,
+    pub pad0: u32,
+    pub bodies: [Body; MAX_BODIES],
+    pub lights: [Light; MAX_LIGHTS],
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct Ray {
+    pub origin: [f32; 4],
+    pub direction: [f32; 4],
+}
+
+fn v4(v: DVec3, w: f32) -> [f32; 4] {
+    [v.x as f32, v.y as f32, v.z as f32, w]
+}
+
+fn density_profile(p: &CoreDensity) -> DensityProfile {
+    let (kind, params) = match *p {
+        CoreDensity::Constant => (PROFILE_CONSTANT, [0.0; 3]),
+        CoreDensity::Exponential { scale_height_m } => (PROFILE_EXPONENTIAL, [scale_height_m, 0.0, 0.0]),
+        CoreDensity::Tent { bottom_m, peak_m, top_m } => (PROFILE_TENT, [bottom_m, peak_m, top_m]),
+        CoreDensity::NormalisedExponential { k } => (PROFILE_NORMALISED_EXPONENTIAL, [k, 0.0, 0.0]),
+        CoreDensity::NormalisedMie { k } => (PROFILE_NORMALISED_MIE, [k, 0.0, 0.0]),
+    };
+    DensityProfile {
+        params: [params[0] as f32, params[1] as f32, params[2] as f32, 0.0],
+        kind,
+        pad0: 0,
+        pad1: 0,
+        pad2: 0,
+    }
+}
+
+fn phase_function(p: &CorePhase) -> PhaseFunction {
+    let (kind, g) = match p {
+        CorePhase::Isotropic => (PHASE_ISOTROPIC, DVec3::ZERO),
+        CorePhase::Rayleigh => (PHASE_RAYLEIGH, DVec3::ZERO),
+        CorePhase::HenyeyGreenstein { g } => (PHASE_HENYEY_GREENSTEIN, *g),
+        CorePhase::CornetteShanks { g } => (PHASE_CORNETTE_SHANKS, *g),
+    };
+    PhaseFunction { g: v4(g, 0.0), kind, pad0: 0, pad1: 0, pad2: 0 }
+}
+
+fn atmosphere(a: &skyscatter::atmosphere::Atmosphere) -> Atmosphere {
+    let mut out = Atmosphere::zeroed();
+    out.bottom_radius = a.bottom_radius as f32;
+    out.top_radius = a.top_radius as f32;
+    out.constituent_count = a.constituents.len() as u32;
+    if let Some(r) = &a.refraction {
+        out.has_refraction = 1;
+        out.refraction = Refraction {
+            deviation_at_ground: r.deviation_at_ground_deg.to_radians() as f32,
+            scale_height: r.scale_height_m as f32,
+            pad0: 0.0,
+            pad1: 0.0,
+        };
+    }
+    let m = &a.approximate_multiple_scattering;
+    out.approximate_multiple_scattering = ApproximateMultipleScattering {
+        min_scattering: m.min_scattering as f32,
+        min_light_transmittance: m.min_light_transmittance as f32,
+        gain: m.gain as f32,
+        height_exponent: m.height_exponent as f32,
+        light_tint: m.light_tint as f32,
+        pad0: 0.0,
+        pad1: 0.0,
+        pad2: 0.0,
+    };
+    out.vertical_scattering_optical_depth = v4(a.vertical_scattering_optical_depth(), 0.0);
+    for (slot, c) in out.constituents.iter_mut().zip(&a.constituents) {
+        *slot = Constituent {
+            density: density_profile(&c.density),
+            scattering: v4(skyscatter::atmosphere::Atmosphere::constituent_scattering(c), 0.0),
+            absorption: v4(c.absorption, 0.0),
+            phase: phase_function(&c.phase),
+        };
+    }
+    out
+}
+
+/// The scene's suns as the CPU integrator sees them (`Context` builds the same from
+/// `Scene::resolved_suns`, without building its CPU tables).
+pub fn scene_lights(scene: &Scene) -> Vec<LightSource> {
+    scene
+        .resolved_suns()
+        .iter()
+        .map(|s| LightSource {
+            direction: s.direction,
+            angular_radius: s.angular_radius,
+            irradiance: s.sun.irradiance,
+            position: s.sun.position_m,
+        })
+        .collect()
+}
+
+/// Check what the GPU adds to `Scene::validate`: how many bodies and suns fit its tables.
+pub fn validate_for_gpu(scene: &Scene, lights: &[LightSource]) -> Result<(), Error> {
+    scene.validate()?;
+    if scene.bodies.len() > MAX_BODIES {
+        return Err(Error::invalid(
+            "bodies",
+            format!("{} entries", scene.bodies.len()),
+            format!("at most {MAX_BODIES} bodies with --gpu"),
+        ));
+    }
+    #[allow(unreachable_patterns)]
+    match scene.render.multiple_scattering {
+        MultipleScatteringMode::None | MultipleScatteringMode::Approx | MultipleScatteringMode::Lut => {}
+        other => {
+            return Err(Error::invalid("render.multiple_scattering", other, "none, approx or lut with --gpu (the GPU has no other mode)"));
+        }
+    }
+    if lights.len() > MAX_LIGHTS {
+        return Err(Error::invalid(
+            "suns",
+            format!("{} entries", lights.len()),
+            format!("at most {MAX_LIGHTS} suns with --gpu"),
+        ));
+    }
+    Ok(())
+}
+
+/// Fill the uniforms for `scene`, seen by `rig`, lit by `lights`, in the frame whose origin is
+/// `origin` (scene frame, m): the camera's position for pictures, the scene origin for rays.
+pub fn scene_uniforms(
+    scene: &Scene,
+    rig: &CameraRig,
+    lights: &[LightSource],
+    origin: DVec3,
+    depth: DepthProjection,
+) -> SceneUniforms {
+    let mut u = SceneUniforms::zeroed();
+    u.camera = Camera {
+        forward: v4(rig.forward, rig.fov as f32),
+        right: v4(rig.right, 0.0),
+        up: v4(rig.up, 0.0),
+        width: rig.width,
+        height: rig.height,
+        model: match rig.model {
+            CameraModel::Perspective => CAMERA_PERSPECTIVE,
+            CameraModel::Fisheye => CAMERA_FISHEYE,
+            CameraModel::Equirect => CAMERA_EQUIRECT,
+        },
+        pad0: 0,
+    };
+    u.depth = depth;
+    u.body_count = scene.bodies.len().min(MAX_BODIES) as u32;
+    u.light_count = lights.len().min(MAX_LIGHTS) as u32;
+    u.view_steps = scene.render.view_steps;
+    u.multiple_scattering_mode = match scene.render.multiple_scattering {
+        MultipleScatteringMode::None => MULTIPLE_SCATTERING_NONE,
+        MultipleScatteringMode::Approx => MULTIPLE_SCATTERING_APPROX,
+        MultipleScatteringMode::Lut => MULTIPLE_SCATTERING_LUT,
+        // Refused by `validate_for_gpu`.
+        #[allow(unreachable_patterns)]
+        _ => MULTIPLE_SCATTERING_NONE,
+    };
+    u.sun_disc = scene.render.sun_disc as u32;
+    u.exact_transmittance = scene.render.exact_transmittance as u32;
+    for (slot, b) in u.bodies.iter_mut().zip(&scene.bodies) {
+        slot.centre = v4(b.centre_m - origin, b.radius_m as f32);
+        slot.albedo = v4(b.albedo, 0.0);
+        if let Some(a) = &b.atmosphere {
+            slot.has_atmosphere = 1;
+            slot.atmosphere = atmosphere(a);
+        }
+    }
+    for (slot, l) in u.lights.iter_mut().zip(lights) {
+        slot.direction = v4(l.direction, l.angular_radius as f32);
+        slot.irradiance = v4(l.irradiance, l.angular_radius.cos() as f32);
+        slot.disc_radiance = v4(l.disc_radiance(), if l.position.is_some() { 1.0 } else { 0.0 });
+        slot.position = v4(l.position.map_or(DVec3::ZERO, |p| p - origin), 0.0);
+    }
+    // The sky-view frame of body 0 and light 0, as `SkyView::build` makes it.
+    if let (Some(b), Some(l)) = (scene.bodies.first(), lights.first()) {
+        let rel = origin - b.centre_m;
+        let r = rel.length();
+        if r > 0.0 {
+            let up = rel / r;
+            let mut sun_horizontal = l.direction - up * l.direction.dot(up);
+            if sun_horizontal.length_squared() < 1e-18 {
+                sun_horizontal = skyscatter::geometry::orthonormal_basis(up).0;
+            }
+            let sun_horizontal = sun_horizontal.normalize();
+            let sun_side = up.cross(sun_horizontal);
+            u.sky_view = SkyViewFrame {
+                up: v4(up, r as f32),
+                sun_horizontal: v4(sun_horizontal, 0.0),
+                sun_side: v4(sun_side, 0.0),
+            };
+        }
+    }
+    u
+}
+
+/// (size, [(member, offset)]) of a `#[repr(C)]` struct, for the layout test.
+macro_rules! host_layout {
+    ($t:ident: $($f:ident),* $(,)?) => {
+        (stringify!($t), std::mem::size_of::<$t>(), vec![$((stringify!($f), std::mem::offset_of!($t, $f))),*])
+    };
+}
+
+/// Every host struct that mirrors a WGSL struct: (WGSL name, size, members with offsets). The
+/// layout test checks each against naga's layout of `types.wgsl`.
+pub fn host_layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> {
+    vec![
+        host_layout!(DensityProfile: params, kind, pad0, pad1, pad2),
+        host_layout!(PhaseFunction: g, kind, pad0, pad1, pad2),
+        host_layout!(Constituent: density, scattering, absorption, phase),
+        host_layout!(Refraction: deviation_at_ground, scale_height, pad0, pad1),
+        host_layout!(ApproximateMultipleScattering: min_scattering, min_light_transmittance, gain, height_exponent, light_tint, pad0, pad1, pad2),
+        host_layout!(Atmosphere: bottom_radius, top_radius, constituent_count, has_refraction, refraction, approximate_multiple_scattering, vertical_scattering_optical_depth, constituents),
+        host_layout!(Body: centre, albedo, has_atmosphere, pad0, pad1, pad2, atmosphere),
+        host_layout!(Light: direction, irradiance, disc_radiance, position),
+        host_layout!(Camera: forward, right, up, width, height, model, pad0),
+        host_layout!(SkyViewFrame: up, sun_horizontal, sun_side),
+        host_layout!(DepthProjection: near, far, reversed, aerial_perspective_distance),
+        host_layout!(
+            SceneUniforms: camera,
+            sky_view,
+            depth,
+            body_count,
+            light_count,
+            view_steps,
+            multiple_scattering_mode,
+            sun_disc,
+            exact_transmittance,
+            ray_count,
+            pad0,
+            bodies,
+            lights,
+        ),
+        host_layout!(Ray: origin, direction),
+    ]
+}

@@ -1,0 +1,101 @@
+//! CPU-only checks of the WGSL: every file parses and validates with naga (each with the modules
+//! it needs), and what host and shaders share agrees: binding indices, workgroup sizes and the
+//! layout of every uniform struct.
+
+use skyscatter_gpu::bindings::Resource;
+use skyscatter_gpu::constants::*;
+use skyscatter_gpu::shaders::{assemble, Pass, MODULES};
+use skyscatter_gpu::uniforms::host_layouts;
+
+fn parse_and_validate(name: &str, source: &str) -> (naga::Module, naga::valid::ModuleInfo) {
+    let module = naga::front::wgsl::parse_str(source).unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(source)));
+    let info = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::default())
+        .validate(&module)
+        .unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(source)));
+    (module, info)
+}
+
+#[test]
+fn every_wgsl_file_parses_and_validates() {
+    // Library modules with what they need; passes through their `Pass` (they bind outputs).
+    let pass_modules: Vec<&str> = Pass::ALL.iter().map(|p| p.module()).collect();
+    for m in MODULES.iter().filter(|m| !pass_modules.contains(&m.name)) {
+        parse_and_validate(m.name, &assemble(m.name, &[], wgpu::TextureFormat::Rgba32Float));
+    }
+    for pass in Pass::ALL {
+        for format in [wgpu::TextureFormat::Rgba32Float, wgpu::TextureFormat::Rgba16Float] {
+            let (module, _) = parse_and_validate(pass.label(), &pass.source(format));
+            assert!(module.entry_points.iter().any(|e| e.name == pass.entry_point()), "{}: no entry point {}", pass.label(), pass.entry_point());
+        }
+    }
+}
+
+#[test]
+fn every_shader_file_is_listed() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src/shaders");
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        let stem = path.file_stem().unwrap().to_str().unwrap().to_string();
+        assert!(MODULES.iter().any(|m| m.name == stem), "{} is not in shaders::MODULES", path.display());
+    }
+}
+
+#[test]
+fn bindings_and_workgroup_sizes_match_the_host() {
+    for pass in Pass::ALL {
+        let (module, _) = parse_and_validate(pass.label(), &pass.source(wgpu::TextureFormat::Rgba32Float));
+        let bound: Vec<(String, u32, u32)> = module
+            .global_variables
+            .iter()
+            .filter_map(|(_, g)| g.binding.as_ref().map(|b| (g.name.clone().unwrap_or_default(), b.group, b.binding)))
+            .collect();
+        let expected: Vec<Resource> = pass.resources();
+        assert_eq!(bound.len(), expected.len(), "{}: {bound:?}", pass.label());
+        for r in expected {
+            assert!(bound.iter().any(|(n, g, b)| n == r.wgsl_name() && *g == 0 && *b == r.binding()), "{}: {:?} not at binding {}", pass.label(), r, r.binding());
+        }
+        let entry = module.entry_points.iter().find(|e| e.name == pass.entry_point()).unwrap();
+        let expected_size = match pass {
+            Pass::GroundIrradianceSingle | Pass::GroundIrradianceMultiple => [(GROUND_IRRADIANCE_MU_SAMPLES * GROUND_IRRADIANCE_PHI_SAMPLES) as u32, 1, 1],
+            Pass::MultipleScatteringLut => [(MS_SPHERE_MU_SAMPLES * MS_SPHERE_PHI_SAMPLES) as u32, 1, 1],
+            Pass::RadianceRays => [WORKGROUP_SIZE_1D, 1, 1],
+            _ => [WORKGROUP_SIZE_2D, WORKGROUP_SIZE_2D, 1],
+        };
+        assert_eq!(entry.workgroup_size, expected_size, "{}", pass.label());
+    }
+}
+
+#[test]
+fn generated_constants_equal_the_rust_values() {
+    let source = assemble("types", &[], wgpu::TextureFormat::Rgba32Float);
+    let (module, _) = parse_and_validate("constants", &source);
+    for (name, value) in shared_constants() {
+        let (_, c) = module.constants.iter().find(|(_, c)| c.name.as_deref() == Some(name)).unwrap_or_else(|| panic!("{name} missing"));
+        let literal = match module.global_expressions[c.init] {
+            naga::Expression::Literal(l) => l,
+            ref e => panic!("{name}: {e:?}"),
+        };
+        match (value, literal) {
+            (WgslValue::U32(x), naga::Literal::U32(y)) => assert_eq!(x, y, "{name}"),
+            (WgslValue::F32(x), naga::Literal::F32(y)) => assert_eq!(x.to_bits(), y.to_bits(), "{name}"),
+            (v, l) => panic!("{name}: {v:?} vs {l:?}"),
+        }
+    }
+}
+
+#[test]
+fn uniform_layouts_match_naga() {
+    let source = assemble("types", &[], wgpu::TextureFormat::Rgba32Float);
+    let (module, _) = parse_and_validate("types", &source);
+    let mut layouter = naga::proc::Layouter::default();
+    layouter.update(module.to_ctx()).unwrap();
+    for (name, size, members) in host_layouts() {
+        let (handle, ty) = module.types.iter().find(|(_, t)| t.name.as_deref() == Some(name)).unwrap_or_else(|| panic!("WGSL struct {name} missing"));
+        let naga::TypeInner::Struct { members: wgsl_members, span } = &ty.inner else { panic!("{name} is not a struct") };
+        assert_eq!(*span as usize, size, "{name}: WGSL size {span}, Rust size {size}");
+        assert_eq!(layouter[handle].size as usize, size, "{name}");
+        let wgsl: Vec<(String, usize)> = wgsl_members.iter().map(|m| (m.name.clone().unwrap_or_default(), m.offset as usize)).collect();
+        let rust: Vec<(String, usize)> = members.iter().map(|(n, o)| (n.to_string(), *o)).collect();
+        assert_eq!(wgsl, rust, "{name}: member names and offsets (WGSL left, Rust right)");
+    }
+}
