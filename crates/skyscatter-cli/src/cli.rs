@@ -22,6 +22,8 @@ pub enum Command {
     Presets(PresetsArgs),
     /// Benchmark the ray marcher and the LUT builds.
     Bench(BenchArgs),
+    /// Compare radiance with the CDISORT reference data and write a report.
+    Validate(ValidateArgs),
 }
 
 /// Where the scene comes from, and field overrides.
@@ -160,6 +162,24 @@ pub struct RadianceArgs {
     /// Light transmittance by exact march at every sample instead of the LUT.
     #[arg(long)]
     pub exact: bool,
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+#[derive(Args)]
+pub struct ValidateArgs {
+    /// Modes to run, comma separated.
+    #[arg(long, value_delimiter = ',', default_value = "reference,lut,approx")]
+    pub modes: Vec<MsArg>,
+    /// The reference data folder (holding `disort/`); default: shared/reference beside the repository.
+    #[arg(long)]
+    pub reference: Option<PathBuf>,
+    /// Write the Markdown report (with SVG plots beside it) here.
+    #[arg(long)]
+    pub report: Option<PathBuf>,
+    /// Only this many directions per case, chosen by a fixed seed (all directions by default).
+    #[arg(long)]
+    pub subset: Option<usize>,
     #[arg(long)]
     pub quiet: bool,
 }

@@ -4,6 +4,7 @@ mod bench;
 mod cli;
 mod radiance;
 mod render;
+mod validate;
 
 use clap::Parser;
 use std::process::ExitCode;
@@ -39,6 +40,7 @@ fn main() -> ExitCode {
         cli::Command::Radiance(a) => radiance::run(a),
         cli::Command::Presets(a) => cli::presets(a),
         cli::Command::Bench(a) => bench::run(a),
+        cli::Command::Validate(a) => validate::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
