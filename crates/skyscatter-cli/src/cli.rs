@@ -129,6 +129,15 @@ pub struct RenderArgs {
     /// Leave out the sun disc.
     #[arg(long)]
     pub no_sun: bool,
+    /// Render spectrally with N wavelengths over 360–830 nm (3 to 471): output in cd/m², linear sRGB.
+    #[arg(long, value_name = "N", conflicts_with = "wavelengths")]
+    pub spectral: Option<usize>,
+    /// Render spectrally at these wavelengths (nm, comma separated).
+    #[arg(long, value_delimiter = ',')]
+    pub wavelengths: Option<Vec<f64>>,
+    /// Physical exposure for spectral pictures: EV at ISO 100 (sunny daylight ≈ 15).
+    #[arg(long, default_value_t = 14.0, allow_hyphen_values = true)]
+    pub ev100: f64,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -150,9 +159,13 @@ pub struct RadianceArgs {
     /// Direction toward the sun, x,y,z.
     #[arg(long, value_delimiter = ',', num_args = 3, allow_hyphen_values = true)]
     pub sun_direction: Option<Vec<f64>>,
-    /// Channel wavelengths in nm, comma separated (must be the scene's).
-    #[arg(long, value_delimiter = ',')]
+    /// Wavelengths in nm, comma separated: the scene's channels, or any values in 360–830 (then
+    /// rendered spectrally from the scene's spectral models).
+    #[arg(long, value_delimiter = ',', conflicts_with = "spectral")]
     pub wavelengths: Option<Vec<f64>>,
+    /// N wavelengths evenly over 360–830 nm, rendered spectrally.
+    #[arg(long, value_name = "N")]
+    pub spectral: Option<usize>,
     /// Ground albedo used everywhere, LUTs included (default: the scene's).
     #[arg(long)]
     pub ground_albedo: Option<f64>,

@@ -7,6 +7,7 @@ use crate::cli::{load_scene, progress_bar, RadianceArgs};
 use crate::CANCEL;
 use rayon::prelude::*;
 use skyscatter::scattering::LightSource;
+use skyscatter::spectrum::{spectral_scene, SpectralSampling};
 use skyscatter::units::{Direction, Position, Spectrum, DEG};
 use skyscatter::{Context, Error};
 use std::io::{Read, Write};
@@ -54,16 +55,14 @@ pub fn parse_rays(text: &str, origin: &str) -> Result<Rays, Error> {
 
 pub fn run(a: RadianceArgs) -> Result<(), Error> {
     let mut scene = load_scene(&a.scene, "earth-reference")?;
-    if let Some(w) = &a.wavelengths {
-        let same = w.len() == 3 && w.iter().zip(scene.wavelengths_nm).all(|(x, y)| (x - y).abs() < 1e-9);
-        if !same {
-            return Err(Error::invalid(
-                "--wavelengths",
-                w.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(","),
-                format!("the scene's channel wavelengths {:?}", scene.wavelengths_nm),
-            ));
-        }
-    }
+    // The scene's own channels, or a spectral set of wavelengths.
+    let channels = scene.wavelengths_nm.to_vec();
+    let spectral = match (a.spectral, &a.wavelengths) {
+        (Some(n), _) => Some(SpectralSampling::even(n)?),
+        (None, Some(w)) if w.len() == 3 && w.iter().zip(&channels).all(|(x, y)| (x - y).abs() < 1e-9) => None,
+        (None, Some(w)) => Some(SpectralSampling::from_list(w)?),
+        (None, None) => None,
+    };
     if let Some(albedo) = a.ground_albedo {
         if !(0.0..=1.0).contains(&albedo) {
             return Err(Error::invalid("--ground-albedo", albedo, "an albedo in [0, 1]"));
@@ -101,26 +100,45 @@ pub fn run(a: RadianceArgs) -> Result<(), Error> {
         std::fs::read_to_string(&a.rays).map_err(|e| Error::Io { path: a.rays.display().to_string(), source: e })?
     };
     let rays = parse_rays(&text, &a.rays.display().to_string())?;
-    let ctx = Context::new(scene)?;
-    // Unit irradiance, parallel beam.
-    let lights: Vec<LightSource> = ctx
-        .lights
-        .iter()
-        .map(|l| LightSource {
-            direction: omega_s.unwrap_or(l.direction),
-            irradiance: Spectrum::ONE,
-            position: None,
-            ..*l
-        })
-        .collect();
-    let ctx = ctx.with_lights(lights);
-    let values = sample(&ctx, &rays.rays, a.quiet)?;
+    // Each batch of three wavelengths is a three-channel scene; the scene's own channels are
+    // the one batch of the non-spectral case.
+    let (wavelengths, batches): (Vec<f64>, Vec<[usize; 3]>) = match &spectral {
+        Some(s) => (s.wavelengths_nm.clone(), s.batches()),
+        None => (channels, vec![[0, 1, 2]]),
+    };
+    let mut columns: Vec<Vec<f64>> = vec![Vec::new(); wavelengths.len()];
+    for batch in &batches {
+        let batch_scene = match &spectral {
+            Some(_) => spectral_scene(&scene, batch.map(|i| wavelengths[i]))?,
+            None => scene.clone(),
+        };
+        let ctx = Context::new(batch_scene)?;
+        // Unit irradiance, parallel beam.
+        let lights: Vec<LightSource> = ctx
+            .lights
+            .iter()
+            .map(|l| LightSource {
+                direction: omega_s.unwrap_or(l.direction),
+                irradiance: Spectrum::ONE,
+                position: None,
+                ..*l
+            })
+            .collect();
+        let ctx = ctx.with_lights(lights);
+        let values = sample(&ctx, &rays.rays, a.quiet)?;
+        for (k, &i) in batch.iter().enumerate() {
+            if columns[i].is_empty() {
+                columns[i] = values.iter().map(|v| v[k]).collect();
+            }
+        }
+    }
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
-    let wl: Vec<String> = ctx.scene.wavelengths_nm.iter().map(|w| format!("L_{}", format_nm(*w))).collect();
+    let wl: Vec<String> = wavelengths.iter().map(|w| format!("L_{}", format_nm(*w))).collect();
     let io = |e| Error::Io { path: "stdout".into(), source: e };
     writeln!(out, "{},{}", rays.header, wl.join(",")).map_err(io)?;
-    for (line, l) in rays.lines.iter().zip(values) {
-        writeln!(out, "{line},{:.9e},{:.9e},{:.9e}", l.x, l.y, l.z).map_err(io)?;
+    for (r, line) in rays.lines.iter().enumerate() {
+        let values: Vec<String> = columns.iter().map(|c| format!("{:.9e}", c[r])).collect();
+        writeln!(out, "{line},{}", values.join(",")).map_err(io)?;
     }
     out.flush().map_err(io)
 }

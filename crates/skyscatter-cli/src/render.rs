@@ -4,9 +4,11 @@ use crate::cli::{camera_model, load_scene, progress_bar, render_path, RenderArgs
 use crate::CANCEL;
 use skyscatter::output::{write_image, write_text, Format};
 use skyscatter::presets::DEFAULT_PRESET;
-use skyscatter::render::{CameraRig, Renderer, ToneMap};
+use skyscatter::reference::ReferenceSettings;
+use skyscatter::render::{CameraRig, Renderer, RowSource, SpectralRenderer, ToneMap};
 use skyscatter::scene::CameraModel;
 use skyscatter::solar_position::sun_elevation_azimuth;
+use skyscatter::spectrum::{spectral_scene, tables, SpectralSampling, MAX_LUMINOUS_EFFICACY};
 use skyscatter::{Context, Error, Scene};
 use std::time::Instant;
 
@@ -113,25 +115,46 @@ pub fn run(a: RenderArgs) -> Result<(), Error> {
     apply_flags(&mut scene, &a)?;
     scene.validate()?;
     let start = Instant::now();
-    let mut ctx = Context::new(scene)?;
-    ctx.reference = skyscatter::reference::ReferenceSettings::for_pictures();
-    let rig = CameraRig::from_scene(&ctx.scene);
-    let renderer = Renderer::new(&ctx, rig)?;
-    let bar = progress_bar(rig.height as u64, a.quiet, "render");
-    let sun_irradiance = ctx.lights.first().map_or(glam::DVec3::ONE, |l| l.irradiance);
-    let tone_map = ToneMap::new(sun_irradiance, ctx.scene.camera.exposure_ev);
-    write_image(
-        &renderer,
-        tone_map,
-        &a.output,
-        "W m^-2 sr^-1 nm^-1 (per channel, at the channel wavelengths)",
-        &CANCEL,
-        &|rows| bar.set_position(rows),
-    )?;
-    bar.finish_and_clear();
-    if format == Format::Exr && rig.model == CameraModel::Equirect {
-        write_text(&sidecar_path(&a.output), &sidecar_json(&ctx))?;
-    }
+    let spectral = match (a.spectral, &a.wavelengths) {
+        (Some(n), _) => Some(SpectralSampling::even(n)?),
+        (None, Some(list)) => Some(SpectralSampling::from_list(list)?),
+        (None, None) => None,
+    };
+    let (rig, path_name, mode) = match &spectral {
+        None => {
+            let mut ctx = Context::new(scene)?;
+            ctx.reference = ReferenceSettings::for_pictures();
+            let rig = CameraRig::from_scene(&ctx.scene);
+            let renderer = Renderer::new(&ctx, rig)?;
+            let sun_irradiance = ctx.lights.first().map_or(glam::DVec3::ONE, |l| l.irradiance);
+            let tone_map = ToneMap::new(sun_irradiance, ctx.scene.camera.exposure_ev);
+            let unit = "W m^-2 sr^-1 nm^-1 (per channel, at the channel wavelengths)";
+            write(&renderer, tone_map, &a, unit, rig.height)?;
+            if format == Format::Exr && rig.model == CameraModel::Equirect {
+                write_text(&sidecar_path(&a.output), &sidecar_json(&ctx, None))?;
+            }
+            (rig, renderer.path_name(), ctx.scene.render.multiple_scattering)
+        }
+        Some(sampling) => {
+            let contexts = sampling
+                .batches()
+                .iter()
+                .map(|b| {
+                    let mut ctx = Context::new(spectral_scene(&scene, b.map(|i| sampling.wavelengths_nm[i]))?)?;
+                    ctx.reference = ReferenceSettings::for_pictures();
+                    Ok(ctx)
+                })
+                .collect::<Result<Vec<_>, Error>>()?;
+            let renderer = SpectralRenderer::new(&contexts, sampling)?;
+            let rig = CameraRig::from_scene(&contexts[0].scene);
+            let tone_map = ToneMap::photometric(a.ev100, scene.camera.exposure_ev);
+            write(&renderer, tone_map, &a, "cd m^-2 (luminance-weighted linear sRGB, D65)", rig.height)?;
+            if format == Format::Exr && rig.model == CameraModel::Equirect {
+                write_text(&sidecar_path(&a.output), &sidecar_json(&contexts[0], Some(sampling)))?;
+            }
+            (rig, renderer.path_name(), scene.render.multiple_scattering)
+        }
+    };
     let seconds = start.elapsed().as_secs_f64();
     let rays = rig.width as f64 * rig.height as f64;
     if a.json {
@@ -142,21 +165,23 @@ pub fn run(a: RenderArgs) -> Result<(), Error> {
                 "height": rig.height,
                 "seconds": seconds,
                 "rays_per_second": rays / seconds,
-                "mode": ctx.scene.render.multiple_scattering.to_string(),
-                "path": renderer.path_name(),
+                "mode": mode.to_string(),
+                "path": path_name,
+                "spectral_wavelengths": spectral.as_ref().map_or(0, |s| s.wavelengths_nm.len()),
                 "output": a.output.display().to_string(),
             })
         );
     } else if !a.quiet {
-        eprintln!(
-            "wrote {} ({}×{}, {}, {}) in {seconds:.2} s",
-            a.output.display(),
-            rig.width,
-            rig.height,
-            ctx.scene.render.multiple_scattering,
-            renderer.path_name()
-        );
+        eprintln!("wrote {} ({}×{}, {mode}, {path_name}) in {seconds:.2} s", a.output.display(), rig.width, rig.height);
     }
+    Ok(())
+}
+
+/// Render and write with a progress bar.
+fn write(source: &dyn RowSource, tone_map: ToneMap, a: &RenderArgs, unit: &str, rows: u32) -> Result<(), Error> {
+    let bar = progress_bar(rows as u64, a.quiet, "render");
+    write_image(source, tone_map, &a.output, unit, &CANCEL, &|r| bar.set_position(r))?;
+    bar.finish_and_clear();
     Ok(())
 }
 
@@ -168,7 +193,7 @@ fn sidecar_path(output: &std::path::Path) -> std::path::PathBuf {
 
 /// The sun for an engine that adds its own sun light to an equirect sky: direction in the
 /// panorama's frame (x east, y north, z up), angular radius and irradiance.
-fn sidecar_json(ctx: &Context) -> String {
+fn sidecar_json(ctx: &Context, spectral: Option<&SpectralSampling>) -> String {
     let suns: Vec<_> = ctx
         .lights
         .iter()
@@ -186,6 +211,13 @@ fn sidecar_json(ctx: &Context) -> String {
         "irradiance_unit": "W m^-2 nm^-1 normal to the beam at the top of the atmosphere",
         "radiance_unit": "W m^-2 sr^-1 nm^-1",
         "sun_disc_in_image": ctx.scene.render.sun_disc,
+        "spectral": spectral.map(|s| serde_json::json!({
+            "wavelengths_nm": s.wavelengths_nm,
+            "image_unit": "cd m^-2 (luminance-weighted linear sRGB)",
+            "illuminance_lux": ctx.scene.suns.iter().map(|sun| sun.spectrum.as_ref().map_or(0.0, |sp| {
+                s.wavelengths_nm.iter().zip(&s.weights_nm).map(|(l, w)| sp.irradiance(*l) * tables().cie_xyz(*l).y * w).sum::<f64>() * MAX_LUMINOUS_EFFICACY
+            })).collect::<Vec<f64>>(),
+        })),
         "suns": suns,
     }))
     .expect("json")

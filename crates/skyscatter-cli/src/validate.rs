@@ -7,7 +7,9 @@ use skyscatter::geometry::ray_sphere_segment;
 use skyscatter::scene::MultipleScatteringMode;
 use skyscatter::transmittance::{beer_lambert, optical_depth, LIGHT_PATH_SEGMENTS};
 use skyscatter::units::{Direction, Position, DEG};
-use skyscatter::validation::{cpu_radiance, default_reference_dir, evaluate, load_rows, seeded_subset, ErrorStats, Row, Sensor};
+use skyscatter::validation::{
+    cpu_radiance, default_reference_dir, evaluate, load_rows, seeded_subset, ErrorStats, Row, Sensor,
+};
 use skyscatter::{presets, Error};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -37,7 +39,12 @@ fn case_key(r: &Row) -> CaseKey {
 }
 
 fn stats(rows: &[Row], model: &[f64], filter: impl Fn(&Row) -> bool) -> ErrorStats {
-    ErrorStats::from_errors(rows.iter().zip(model).filter(|(r, m)| r.included() && m.is_finite() && filter(r)).map(|(r, m)| m / r.radiance - 1.0))
+    ErrorStats::from_errors(
+        rows.iter()
+            .zip(model)
+            .filter(|(r, m)| r.included() && m.is_finite() && filter(r))
+            .map(|(r, m)| m / r.radiance - 1.0),
+    )
 }
 
 /// Direct-beam check: max relative error against `direct.csv`.
@@ -111,7 +118,10 @@ fn summary(rows: &[Row], results: &[ModeResult], direct_max: f64, direct_rows: u
         }
     }
     let mut s = String::new();
-    let _ = writeln!(s, "Relative error e = L/L_ref − 1 over view zenith ≤ 60° (ground) and nadir ≤ 50° (top), ≥ 3° from the sun.\n");
+    let _ = writeln!(
+        s,
+        "Relative error e = L/L_ref − 1 over view zenith ≤ 60° (ground) and nadir ≤ 50° (top), ≥ 3° from the sun.\n"
+    );
     for r in results {
         let _ = writeln!(s, "mode {} ({:.1} s)", r.mode, r.seconds);
         let _ = writeln!(s, "| file | set | λ nm | θ0 | bias | RMS | max | n |");
@@ -192,7 +202,14 @@ fn write_report(path: &Path, rows: &[Row], results: &[ModeResult], summary: &str
             for set in ['A', 'B'] {
                 for t0 in [30.0, 60.0] {
                     let name = format!("errors-{}-{}-{set}-{t0}.svg", r.mode, sensor.name());
-                    let svg = error_map_svg(rows, &r.model, sensor, set, t0, &format!("{} · {} · set {set} · θ0 {t0}°", r.mode, sensor.name()));
+                    let svg = error_map_svg(
+                        rows,
+                        &r.model,
+                        sensor,
+                        set,
+                        t0,
+                        &format!("{} · {} · set {set} · θ0 {t0}°", r.mode, sensor.name()),
+                    );
                     std::fs::write(dir.join(&name), svg).map_err(|e| Error::Io { path: name.clone(), source: e })?;
                     let _ = writeln!(md, "![{}]({name})", name);
                 }
@@ -232,7 +249,12 @@ const WAVELENGTH_COLOURS: [(f64, &str); 3] = [(680.0, "#b2182b"), (550.0, "#4d92
 /// Radiance against signed view angle (−θ at Δφ = 180°, +θ at Δφ = 0) on a log scale.
 fn principal_plane_svg(rows: &[Row], results: &[ModeResult], sensor: Sensor, set: char, t0: f64) -> String {
     let (w, h, ml, mr, mt, mb) = (560.0, 340.0, 60.0, 130.0, 30.0, 40.0);
-    let pick = |r: &Row| r.sensor == sensor && r.set == set && r.sun_zenith_deg == t0 && (r.relative_azimuth_deg == 0.0 || r.relative_azimuth_deg == 180.0);
+    let pick = |r: &Row| {
+        r.sensor == sensor
+            && r.set == set
+            && r.sun_zenith_deg == t0
+            && (r.relative_azimuth_deg == 0.0 || r.relative_azimuth_deg == 180.0)
+    };
     let signed = |r: &Row| if r.relative_azimuth_deg == 0.0 { r.view_zenith_deg } else { -r.view_zenith_deg };
     let values: Vec<f64> = rows.iter().filter(|r| pick(r)).map(|r| r.radiance).collect();
     let (lo, hi) = values.iter().fold((f64::INFINITY, 0.0f64), |(a, b), v| (a.min(*v), b.max(*v)));
@@ -240,8 +262,17 @@ fn principal_plane_svg(rows: &[Row], results: &[ModeResult], sensor: Sensor, set
     let x = |a: f64| ml + (a + 80.0) / 160.0 * (w - ml - mr);
     let y = |v: f64| mt + (lhi - v.max(1e-12).log10()) / (lhi - llo) * (h - mt - mb);
     let mut s = svg_header(w, h);
-    let _ = writeln!(s, "<text x=\"{ml}\" y=\"18\">{} · set {set} · θ0 {t0}° · radiance (sr⁻¹, log) vs view angle (°)</text>", sensor.name());
-    let _ = writeln!(s, "<rect x=\"{ml}\" y=\"{mt}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"#888\"/>", w - ml - mr, h - mt - mb);
+    let _ = writeln!(
+        s,
+        "<text x=\"{ml}\" y=\"18\">{} · set {set} · θ0 {t0}° · radiance (sr⁻¹, log) vs view angle (°)</text>",
+        sensor.name()
+    );
+    let _ = writeln!(
+        s,
+        "<rect x=\"{ml}\" y=\"{mt}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"#888\"/>",
+        w - ml - mr,
+        h - mt - mb
+    );
     for a in (-80..=80).step_by(20) {
         let xa = x(a as f64);
         let _ = writeln!(s, "<line x1=\"{xa}\" y1=\"{}\" x2=\"{xa}\" y2=\"{}\" stroke=\"#ddd\"/><text x=\"{xa}\" y=\"{}\" text-anchor=\"middle\">{a}</text>", mt, h - mb, h - mb + 14.0);
@@ -258,17 +289,30 @@ fn principal_plane_svg(rows: &[Row], results: &[ModeResult], sensor: Sensor, set
         decade += 1.0;
     }
     for (wl, colour) in WAVELENGTH_COLOURS {
-        let mut pts: Vec<(f64, f64, usize)> = rows.iter().enumerate().filter(|(_, r)| pick(r) && r.wavelength_nm == wl).map(|(i, r)| (signed(r), r.radiance, i)).collect();
+        let mut pts: Vec<(f64, f64, usize)> = rows
+            .iter()
+            .enumerate()
+            .filter(|(_, r)| pick(r) && r.wavelength_nm == wl)
+            .map(|(i, r)| (signed(r), r.radiance, i))
+            .collect();
         pts.sort_by(|a, b| a.0.total_cmp(&b.0));
         pts.dedup_by(|a, b| a.0 == b.0);
         let path: Vec<String> = pts.iter().map(|p| format!("{:.1},{:.1}", x(p.0), y(p.1))).collect();
-        let _ = writeln!(s, "<polyline points=\"{}\" fill=\"none\" stroke=\"{colour}\" stroke-width=\"1.5\"/>", path.join(" "));
+        let _ = writeln!(
+            s,
+            "<polyline points=\"{}\" fill=\"none\" stroke=\"{colour}\" stroke-width=\"1.5\"/>",
+            path.join(" ")
+        );
         for (k, r) in results.iter().enumerate() {
             for p in &pts {
                 let m = r.model[p.2];
                 if m.is_finite() {
                     let (cx, cy) = (x(p.0), y(m));
-                    let _ = writeln!(s, "<circle cx=\"{cx:.1}\" cy=\"{cy:.1}\" r=\"2.2\" fill=\"none\" stroke=\"{}\"/>", MODE_COLOURS[k % 4]);
+                    let _ = writeln!(
+                        s,
+                        "<circle cx=\"{cx:.1}\" cy=\"{cy:.1}\" r=\"2.2\" fill=\"none\" stroke=\"{}\"/>",
+                        MODE_COLOURS[k % 4]
+                    );
                 }
             }
         }
@@ -279,7 +323,15 @@ fn principal_plane_svg(rows: &[Row], results: &[ModeResult], sensor: Sensor, set
         ly += 16.0;
     }
     for (k, r) in results.iter().enumerate() {
-        let _ = writeln!(s, "<circle cx=\"{}\" cy=\"{ly}\" r=\"3\" fill=\"none\" stroke=\"{}\"/><text x=\"{}\" y=\"{}\">{}</text>", w - mr + 18.0, MODE_COLOURS[k % 4], w - mr + 32.0, ly + 4.0, r.mode);
+        let _ = writeln!(
+            s,
+            "<circle cx=\"{}\" cy=\"{ly}\" r=\"3\" fill=\"none\" stroke=\"{}\"/><text x=\"{}\" y=\"{}\">{}</text>",
+            w - mr + 18.0,
+            MODE_COLOURS[k % 4],
+            w - mr + 32.0,
+            ly + 4.0,
+            r.mode
+        );
         ly += 16.0;
     }
     s.push_str("</svg>\n");
@@ -295,7 +347,11 @@ fn error_map_svg(rows: &[Row], model: &[f64], sensor: Sensor, set: char, t0: f64
     for (panel, (wl, _)) in WAVELENGTH_COLOURS.iter().enumerate() {
         let (cx, cy, rmax) = (10.0 + pw * panel as f64 + pw / 2.0, 142.0, 88.0);
         let _ = writeln!(s, "<text x=\"{cx}\" y=\"34\" text-anchor=\"middle\" font-weight=\"bold\">{wl} nm</text>");
-        let cells: Vec<(usize, &Row)> = rows.iter().enumerate().filter(|(_, r)| r.sensor == sensor && r.set == set && r.sun_zenith_deg == t0 && r.wavelength_nm == *wl).collect();
+        let cells: Vec<(usize, &Row)> = rows
+            .iter()
+            .enumerate()
+            .filter(|(_, r)| r.sensor == sensor && r.set == set && r.sun_zenith_deg == t0 && r.wavelength_nm == *wl)
+            .collect();
         let max_angle = cells.iter().map(|c| c.1.view_zenith_deg).fold(0.0, f64::max).max(1.0);
         let step_t = if sensor == Sensor::Ground { 5.0 } else { 10.0 };
         for (i, r) in cells {
@@ -304,7 +360,11 @@ fn error_map_svg(rows: &[Row], model: &[f64], sensor: Sensor, set: char, t0: f64
                 "#dddddd".to_string()
             } else {
                 let e = ((m / r.radiance - 1.0) / 0.05).clamp(-1.0, 1.0);
-                let (rr, gg, bb) = if e >= 0.0 { (255.0, 255.0 * (1.0 - e), 255.0 * (1.0 - e)) } else { (255.0 * (1.0 + e), 255.0 * (1.0 + e), 255.0) };
+                let (rr, gg, bb) = if e >= 0.0 {
+                    (255.0, 255.0 * (1.0 - e), 255.0 * (1.0 - e))
+                } else {
+                    (255.0 * (1.0 + e), 255.0 * (1.0 + e), 255.0)
+                };
                 format!("rgb({},{},{})", rr as u8, gg as u8, bb as u8)
             };
             for side in [1.0, -1.0] {
@@ -321,7 +381,11 @@ fn error_map_svg(rows: &[Row], model: &[f64], sensor: Sensor, set: char, t0: f64
                 );
             }
         }
-        let _ = writeln!(s, "<text x=\"{cx}\" y=\"{}\" text-anchor=\"middle\" fill=\"#555\">sun azimuth ↑</text>", cy - rmax - 6.0);
+        let _ = writeln!(
+            s,
+            "<text x=\"{cx}\" y=\"{}\" text-anchor=\"middle\" fill=\"#555\">sun azimuth ↑</text>",
+            cy - rmax - 6.0
+        );
     }
     let _ = writeln!(s, "<text x=\"10\" y=\"{}\" fill=\"#555\">radius: view angle 0–{}°; colour: e from −5 % (blue) to +5 % (red)</text>", h - 8.0, if sensor == Sensor::Ground { 80 } else { 70 });
     s.push_str("</svg>\n");

@@ -31,6 +31,10 @@ pub struct Constituent {
     /// The writeup's user strength: multiplies `scattering`. units: 1. domain: ≥ 0.
     #[serde(default = "one")]
     pub strength: Number,
+    /// How the coefficients vary with wavelength, for spectral rendering (`spectrum.rs`). The
+    /// three channel values above are used otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spectral: Option<crate::spectrum::SpectralModel>,
 }
 
 fn default_phase() -> PhaseFunction {

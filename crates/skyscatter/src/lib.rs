@@ -21,6 +21,7 @@ pub mod render;
 pub mod scattering;
 pub mod scene;
 pub mod solar_position;
+pub mod spectrum;
 pub mod transmittance;
 pub mod units;
 pub mod validation;

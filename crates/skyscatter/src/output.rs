@@ -4,7 +4,7 @@
 //! only when complete, so a failed or interrupted render never leaves a partial file and never
 //! destroys what was at the path before.
 
-use crate::render::{Renderer, ToneMap};
+use crate::render::{RowSource, ToneMap};
 use crate::Error;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
@@ -80,7 +80,7 @@ impl Drop for AtomicFile {
 
 /// Render and write a picture. `progress(rows_done)` is called as strips finish.
 pub fn write_image(
-    renderer: &Renderer,
+    renderer: &dyn RowSource,
     tone_map: ToneMap,
     path: &Path,
     unit: &str,
@@ -97,13 +97,13 @@ pub fn write_image(
 }
 
 fn write_png(
-    renderer: &Renderer,
+    renderer: &dyn RowSource,
     tone_map: ToneMap,
     temp: &Path,
     cancel: &AtomicBool,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<(), Error> {
-    let (w, h) = (renderer.rig.width, renderer.rig.height);
+    let (w, h) = renderer.size();
     let mut bytes = Vec::with_capacity(w as usize * h as usize * 3);
     let mut y = 0;
     while y < h {
@@ -122,14 +122,14 @@ fn write_png(
 /// strip is rendered (in parallel) the first time one of its pixels is asked for. Only a few
 /// strips are held at once, so memory stays flat at any image size.
 fn write_exr(
-    renderer: &Renderer,
+    renderer: &dyn RowSource,
     temp: &Path,
     unit: &str,
     cancel: &AtomicBool,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<(), Error> {
     use exr::prelude::*;
-    let (w, h) = (renderer.rig.width, renderer.rig.height);
+    let (w, h) = renderer.size();
     struct Strips {
         cached: Vec<(u32, std::sync::Arc<Vec<[f32; 3]>>)>,
         error: Option<crate::Error>,

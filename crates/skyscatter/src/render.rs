@@ -266,6 +266,82 @@ impl<'a> Renderer<'a> {
     }
 }
 
+/// Anything that renders rows of linear RGB: the writers take one.
+pub trait RowSource: Sync {
+    /// (width, height) in pixels.
+    fn size(&self) -> (u32, u32);
+    /// Rows [y0, y1) as RGB f32.
+    fn render_rows(&self, y0: u32, y1: u32, cancel: &AtomicBool) -> Result<Vec<[f32; 3]>, Error>;
+}
+
+impl RowSource for Renderer<'_> {
+    fn size(&self) -> (u32, u32) {
+        (self.rig.width, self.rig.height)
+    }
+    fn render_rows(&self, y0: u32, y1: u32, cancel: &AtomicBool) -> Result<Vec<[f32; 3]>, Error> {
+        Renderer::render_rows(self, y0, y1, cancel)
+    }
+}
+
+/// A spectral picture: one three-wavelength renderer per batch, combined per pixel into XYZ with
+/// the CIE functions and then into linear sRGB. units: cd m⁻² (luminance-weighted sRGB).
+pub struct SpectralRenderer<'a> {
+    renderers: Vec<Renderer<'a>>,
+    /// For each batch, the XYZ weight of each of its three channels (0 for a repeated padding
+    /// wavelength).
+    weights: Vec<[Spectrum; 3]>,
+}
+
+impl<'a> SpectralRenderer<'a> {
+    /// `contexts[b]` is the scene at the wavelengths of `sampling.batches()[b]`.
+    pub fn new(contexts: &'a [Context], sampling: &crate::spectrum::SpectralSampling) -> Result<Self, Error> {
+        let xyz = sampling.xyz_weights();
+        let batches = sampling.batches();
+        let mut renderers = Vec::new();
+        let mut weights = Vec::new();
+        for (ctx, batch) in contexts.iter().zip(&batches) {
+            renderers.push(Renderer::new(ctx, CameraRig::from_scene(&ctx.scene))?);
+            let mut w = [Spectrum::ZERO; 3];
+            for k in 0..3 {
+                if k == 0 || batch[k] != batch[k - 1] {
+                    w[k] = xyz[batch[k]];
+                }
+            }
+            weights.push(w);
+        }
+        Ok(Self { renderers, weights })
+    }
+
+    pub fn path_name(&self) -> &'static str {
+        self.renderers.first().map_or("march", |r| r.path_name())
+    }
+}
+
+impl RowSource for SpectralRenderer<'_> {
+    fn size(&self) -> (u32, u32) {
+        self.renderers.first().map_or((0, 0), |r| (r.rig.width, r.rig.height))
+    }
+    fn render_rows(&self, y0: u32, y1: u32, cancel: &AtomicBool) -> Result<Vec<[f32; 3]>, Error> {
+        let mut xyz: Vec<Spectrum> = Vec::new();
+        for (r, w) in self.renderers.iter().zip(&self.weights) {
+            let rows = r.render_rows(y0, y1, cancel)?;
+            if xyz.is_empty() {
+                xyz = vec![Spectrum::ZERO; rows.len()];
+            }
+            for (acc, p) in xyz.iter_mut().zip(rows) {
+                *acc += w[0] * p[0] as f64 + w[1] * p[1] as f64 + w[2] * p[2] as f64;
+            }
+        }
+        Ok(xyz
+            .into_iter()
+            .map(|v| {
+                let c = crate::spectrum::srgb_from_xyz(v);
+                [c.x as f32, c.y as f32, c.z as f32]
+            })
+            .collect())
+    }
+}
+
 /// Display mapping for RGB mode: white balance by the sun's colour, `exposure_ev` stops, the
 /// soft-clipping curve 1 − e^(−x) of Bruneton's demo (which keeps the sun's halo and a bright
 /// sky from clipping flat), then the sRGB transfer function.
@@ -287,6 +363,14 @@ impl ToneMap {
             white_point: white_point.max(Spectrum::splat(1e-6)),
             exposure: EXPOSURE_AT_0_EV * 2f64.powf(exposure_ev),
         }
+    }
+
+    /// Photometric exposure for luminance images (cd m⁻²): the saturation-based sensitivity of
+    /// ISO 12232 as used in Lagarde & de Rousiers 2014 ("Moving Frostbite to PBR", §5.1), where
+    /// the luminance that saturates the sensor is L_max = 1.2 · 2^EV100; then `exposure_ev`
+    /// extra stops. No white balance: the CIE matrix already maps to D65 white.
+    pub fn photometric(ev100: f64, exposure_ev: f64) -> Self {
+        Self { white_point: Spectrum::ONE, exposure: 2f64.powf(exposure_ev) / (1.2 * 2f64.powf(ev100)) }
     }
 
     pub fn apply(&self, l: [f32; 3]) -> [u8; 3] {

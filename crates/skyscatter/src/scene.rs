@@ -58,6 +58,9 @@ pub struct Sun {
     /// units: W m⁻² nm⁻¹. domain: ≥ 0.
     #[serde(default = "default_irradiance")]
     pub irradiance: IrradianceSpectrum,
+    /// The sun's spectrum, for spectral rendering.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spectrum: Option<crate::spectrum::SolarSpectrum>,
 }
 
 fn default_sun_elevation() -> f64 {

@@ -148,6 +148,7 @@ mod tests {
                 absorption: Spectrum::ZERO,
                 phase: PhaseFunction::Rayleigh,
                 strength: 1.0,
+                spectral: None,
             }],
             refraction: None,
             approximate_multiple_scattering: Default::default(),

@@ -1,0 +1,307 @@
+//! Spectral rendering: wavelengths beyond the three channels, the physical spectra they need,
+//! and the conversion of spectral radiance to colour and luminance.
+//!
+//! Channels never couple in the model, so a spectral render is a set of three-channel renders,
+//! one per batch of three wavelengths (`spectral_scene`), combined per pixel with the CIE 1931
+//! 2° colour-matching functions:
+//!
+//! ```text
+//!   X, Y, Z = K_m Σ_i L(λ_i) {x̄, ȳ, z̄}(λ_i) Δλ_i,    K_m = 683 lm W⁻¹,
+//! ```
+//!
+//! giving luminance Y in cd m⁻², then linear sRGB by the XYZ → sRGB matrix (IEC 61966-2-1).
+//!
+//! Tables (in `data/`, copied from the sources named in their first lines): the CIE 1931 2°
+//! functions at 5 nm; Bruneton 2017's Earth spectra at 10 nm (the ASTM G-173 extraterrestrial
+//! irradiance averaged per bin, and the ozone cross-section).
+
+use crate::units::Spectrum;
+use crate::{Error, Scene};
+use serde::{Deserialize, Serialize};
+use std::sync::OnceLock;
+
+/// Maximum luminous efficacy of radiation at 555 nm. units: lm W⁻¹.
+pub const MAX_LUMINOUS_EFFICACY: f64 = 683.0;
+/// The spectral range of rendering. units: nm.
+pub const MIN_WAVELENGTH_NM: f64 = 360.0;
+pub const MAX_WAVELENGTH_NM: f64 = 830.0;
+
+/// XYZ → linear sRGB, row major (IEC 61966-2-1, D65).
+pub const XYZ_TO_SRGB: [[f64; 3]; 3] =
+    [[3.2406, -1.5372, -0.4986], [-0.9689, 1.8758, 0.0415], [0.0557, -0.2040, 1.0570]];
+
+/// How a constituent's coefficients vary with wavelength.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum SpectralModel {
+    /// σ(λ) = σ_ref (λ/λ_ref)^(−exponent): Rayleigh's λ⁻⁴ law (exponent 4, Earth: 1.24062×10⁻⁶
+    /// m⁻¹ at 1 µm) or an Ångström law for aerosols (exponent α ≈ 0–2). units: m⁻¹ at λ_ref nm.
+    PowerLaw {
+        reference_nm: f64,
+        #[serde(default)]
+        scattering: f64,
+        #[serde(default)]
+        absorption: f64,
+        exponent: f64,
+    },
+    /// Ozone absorption: the number density at relative density 1 times the tabulated
+    /// cross-section (IUP Bremen, 233 K). units: m⁻³.
+    Ozone { number_density_m3: f64 },
+}
+
+impl SpectralModel {
+    /// (σ_s, σ_a) at `lambda_nm`. units: m⁻¹.
+    pub fn coefficients(&self, lambda_nm: f64) -> (f64, f64) {
+        match *self {
+            SpectralModel::PowerLaw { reference_nm, scattering, absorption, exponent } => {
+                let f = (lambda_nm / reference_nm).powf(-exponent);
+                (scattering * f, absorption * f)
+            }
+            SpectralModel::Ozone { number_density_m3 } => {
+                (0.0, number_density_m3 * tables().ozone_cross_section(lambda_nm))
+            }
+        }
+    }
+}
+
+/// How a sun's irradiance varies with wavelength.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum SolarSpectrum {
+    /// The ASTM G-173 extraterrestrial spectrum at 1 AU, times `scale` (Mars: 0.43). units of
+    /// the spectrum: W m⁻² nm⁻¹.
+    AstmG173 {
+        #[serde(default = "one")]
+        scale: f64,
+    },
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+impl SolarSpectrum {
+    pub fn irradiance(&self, lambda_nm: f64) -> f64 {
+        match *self {
+            SolarSpectrum::AstmG173 { scale } => scale * tables().solar_irradiance(lambda_nm),
+        }
+    }
+}
+
+/// The parsed tables.
+pub struct Tables {
+    /// (λ nm, x̄, ȳ, z̄) every 5 nm.
+    cie: Vec<(f64, f64, f64, f64)>,
+    /// (λ nm, solar W m⁻² nm⁻¹, ozone cross-section m²) every 10 nm.
+    earth: Vec<(f64, f64, f64)>,
+}
+
+/// The tables, parsed once.
+pub fn tables() -> &'static Tables {
+    static TABLES: OnceLock<Tables> = OnceLock::new();
+    TABLES.get_or_init(|| {
+        let rows = |text: &str| -> Vec<Vec<f64>> {
+            text.lines()
+                .filter(|l| !l.starts_with('#') && l.chars().next().is_some_and(|c| c.is_ascii_digit()))
+                .map(|l| l.split(',').map(|x| x.trim().parse().expect("numeric table")).collect())
+                .collect()
+        };
+        let cie = rows(include_str!("../data/cie1931_2deg_360_830_5nm.csv"))
+            .iter()
+            .map(|r| (r[0], r[1], r[2], r[3]))
+            .collect();
+        let earth = rows(include_str!("../data/earth_parameters_48.csv")).iter().map(|r| (r[0], r[1], r[2])).collect();
+        Tables { cie, earth }
+    })
+}
+
+/// Linear interpolation in a table sorted by its first column, clamped at the ends.
+fn interpolate<const N: usize>(table: &[(f64, [f64; N])], x: f64) -> [f64; N] {
+    let i = table.partition_point(|r| r.0 <= x);
+    if i == 0 {
+        return table[0].1;
+    }
+    if i == table.len() {
+        return table[table.len() - 1].1;
+    }
+    let (a, b) = (&table[i - 1], &table[i]);
+    let f = (x - a.0) / (b.0 - a.0);
+    std::array::from_fn(|k| a.1[k] + f * (b.1[k] - a.1[k]))
+}
+
+impl Tables {
+    /// CIE 1931 2° (x̄, ȳ, z̄) at `lambda_nm`, linearly interpolated; 0 outside 360–830 nm.
+    pub fn cie_xyz(&self, lambda_nm: f64) -> Spectrum {
+        if !(MIN_WAVELENGTH_NM..=MAX_WAVELENGTH_NM).contains(&lambda_nm) {
+            return Spectrum::ZERO;
+        }
+        let t: Vec<(f64, [f64; 3])> = self.cie.iter().map(|r| (r.0, [r.1, r.2, r.3])).collect();
+        Spectrum::from_array(interpolate(&t, lambda_nm))
+    }
+
+    /// The solar spectrum; table values are bin averages over [λ, λ + 10 nm], so they are placed
+    /// at the bin centres before interpolating. units: W m⁻² nm⁻¹.
+    pub fn solar_irradiance(&self, lambda_nm: f64) -> f64 {
+        let t: Vec<(f64, [f64; 1])> = self.earth.iter().map(|r| (r.0 + 5.0, [r.1])).collect();
+        interpolate(&t, lambda_nm)[0]
+    }
+
+    /// Ozone absorption cross-section, bin averages placed at bin centres. units: m².
+    pub fn ozone_cross_section(&self, lambda_nm: f64) -> f64 {
+        let t: Vec<(f64, [f64; 1])> = self.earth.iter().map(|r| (r.0 + 5.0, [r.2])).collect();
+        interpolate(&t, lambda_nm)[0]
+    }
+}
+
+/// Wavelengths and their quadrature weights Δλ (nm) for integrating over the visible range.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SpectralSampling {
+    pub wavelengths_nm: Vec<f64>,
+    pub weights_nm: Vec<f64>,
+}
+
+impl SpectralSampling {
+    /// `n` wavelengths at the centres of equal bins over 360–830 nm (midpoint rule).
+    pub fn even(n: usize) -> Result<Self, Error> {
+        if !(3..=471).contains(&n) {
+            return Err(Error::invalid("--spectral", n, "3 to 471 wavelengths"));
+        }
+        let width = (MAX_WAVELENGTH_NM - MIN_WAVELENGTH_NM) / n as f64;
+        Ok(Self {
+            wavelengths_nm: (0..n).map(|i| MIN_WAVELENGTH_NM + (i as f64 + 0.5) * width).collect(),
+            weights_nm: vec![width; n],
+        })
+    }
+
+    /// Given wavelengths with trapezoid weights over their own span (each value 360–830 nm).
+    pub fn from_list(list: &[f64]) -> Result<Self, Error> {
+        for (i, w) in list.iter().enumerate() {
+            if !(MIN_WAVELENGTH_NM..=MAX_WAVELENGTH_NM).contains(w) {
+                return Err(Error::invalid(format!("--wavelengths[{i}]"), w, "a wavelength in [360, 830] nm"));
+            }
+        }
+        if list.is_empty() {
+            return Err(Error::invalid("--wavelengths", "empty", "at least one wavelength"));
+        }
+        let mut order: Vec<usize> = (0..list.len()).collect();
+        order.sort_by(|a, b| list[*a].total_cmp(&list[*b]));
+        let mut weights = vec![0.0; list.len()];
+        for k in 0..order.len() {
+            let lo = if k > 0 { list[order[k - 1]] } else { list[order[k]] };
+            let hi = if k + 1 < order.len() { list[order[k + 1]] } else { list[order[k]] };
+            weights[order[k]] = 0.5 * (hi - lo);
+        }
+        if list.len() == 1 {
+            weights[0] = 1.0;
+        }
+        Ok(Self { wavelengths_nm: list.to_vec(), weights_nm: weights })
+    }
+
+    /// Batches of three wavelength indices; the last batch repeats its last wavelength.
+    pub fn batches(&self) -> Vec<[usize; 3]> {
+        let n = self.wavelengths_nm.len();
+        (0..n.div_ceil(3)).map(|b| std::array::from_fn(|k| (3 * b + k).min(n - 1))).collect()
+    }
+
+    /// Per-wavelength weights turning spectral radiance into XYZ in cd m⁻² (K_m x̄ Δλ, …).
+    pub fn xyz_weights(&self) -> Vec<Spectrum> {
+        let t = tables();
+        self.wavelengths_nm
+            .iter()
+            .zip(&self.weights_nm)
+            .map(|(l, w)| t.cie_xyz(*l) * (MAX_LUMINOUS_EFFICACY * w))
+            .collect()
+    }
+}
+
+/// Linear sRGB from XYZ.
+pub fn srgb_from_xyz(xyz: Spectrum) -> Spectrum {
+    let m = XYZ_TO_SRGB;
+    Spectrum::new(
+        m[0][0] * xyz.x + m[0][1] * xyz.y + m[0][2] * xyz.z,
+        m[1][0] * xyz.x + m[1][1] * xyz.y + m[1][2] * xyz.z,
+        m[2][0] * xyz.x + m[2][1] * xyz.y + m[2][2] * xyz.z,
+    )
+}
+
+/// The scene at three given wavelengths: each constituent's coefficients from its spectral
+/// model, each sun's irradiance from its spectrum. Phase asymmetries that differ per channel are
+/// averaged (a spectral g needs a spectral model of its own). Errors name a constituent or sun
+/// that has no spectral description.
+pub fn spectral_scene(scene: &Scene, wavelengths_nm: [f64; 3]) -> Result<Scene, Error> {
+    let mut s = scene.clone();
+    s.wavelengths_nm = wavelengths_nm;
+    for (i, body) in s.bodies.iter_mut().enumerate() {
+        if let Some(a) = &mut body.atmosphere {
+            for (j, c) in a.constituents.iter_mut().enumerate() {
+                let model = c.spectral.clone().ok_or_else(|| {
+                    Error::invalid(
+                        format!("bodies[{i}].atmosphere.constituents[{j}].spectral"),
+                        "missing",
+                        format!("a spectral model for {} to render spectrally", c.name),
+                    )
+                })?;
+                let (sc, ab): (Vec<f64>, Vec<f64>) = wavelengths_nm.iter().map(|l| model.coefficients(*l)).unzip();
+                c.scattering = Spectrum::new(sc[0], sc[1], sc[2]);
+                c.absorption = Spectrum::new(ab[0], ab[1], ab[2]);
+                c.strength = 1.0;
+                if let crate::phase::PhaseFunction::HenyeyGreenstein { g }
+                | crate::phase::PhaseFunction::CornetteShanks { g } = &mut c.phase
+                {
+                    *g = Spectrum::splat(g.element_sum() / 3.0);
+                }
+            }
+        }
+    }
+    for (i, sun) in s.suns.iter_mut().enumerate() {
+        let spectrum = sun.spectrum.clone().ok_or_else(|| {
+            Error::invalid(format!("suns[{i}].spectrum"), "missing", "a solar spectrum to render spectrally")
+        })?;
+        sun.irradiance = Spectrum::from_array(wavelengths_nm.map(|l| spectrum.irradiance(l)));
+    }
+    Ok(s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cie_y_integrates_to_106_86() {
+        // ∫ȳ dλ over 360–830 nm of the CIE 1931 2° observer is 106.857 nm (CIE 015:2018 table
+        // sum × 5 nm); the midpoint rule at 1 nm agrees to 0.1 %.
+        let s = SpectralSampling::even(470).unwrap();
+        let y: f64 = s.wavelengths_nm.iter().zip(&s.weights_nm).map(|(l, w)| tables().cie_xyz(*l).y * w).sum();
+        assert!((y - 106.857).abs() < 0.1, "{y}");
+    }
+
+    #[test]
+    fn earth_spectral_coefficients_match_the_channel_values() {
+        // The earth preset's channels are these models at 680/550/440 nm (reference README).
+        let r =
+            SpectralModel::PowerLaw { reference_nm: 1000.0, scattering: 1.24062e-6, absorption: 0.0, exponent: 4.0 };
+        for (l, expected) in [(680.0, 5.802e-6), (550.0, 13.558e-6), (440.0, 33.1e-6)] {
+            // 0.1 %: the channel values are given to four digits.
+            assert!((r.coefficients(l).0 / expected - 1.0).abs() < 1e-3, "{l}");
+        }
+        let o = SpectralModel::Ozone { number_density_m3: 5.374e18 };
+        // The cross-sections are bin averages over [λ, λ+10]: at bin centres they are the
+        // tabulated values; 550 nm sits between the 540 and 550 bins.
+        assert!((o.coefficients(555.0).1 / 1.8809e-6 - 1.0).abs() < 1e-3);
+    }
+
+    #[test]
+    fn white_is_white() {
+        // Equal-energy radiance gives x = y = 1/3 (illuminant E), a check of the tables' sums.
+        let s = SpectralSampling::even(94).unwrap();
+        let xyz: Spectrum = s.xyz_weights().iter().copied().sum();
+        let sum = xyz.element_sum();
+        assert!((xyz.x / sum - 1.0 / 3.0).abs() < 2e-3 && (xyz.y / sum - 1.0 / 3.0).abs() < 2e-3, "{xyz:?}");
+    }
+
+    #[test]
+    fn batches_cover_every_wavelength() {
+        let s = SpectralSampling::even(7).unwrap();
+        assert_eq!(s.batches(), vec![[0, 1, 2], [3, 4, 5], [6, 6, 6]]);
+    }
+}
