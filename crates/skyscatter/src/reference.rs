@@ -21,10 +21,10 @@
 //! of L_≥2 falls below `tolerance` × L (or the cap is reached), which is how "converged" is made
 //! concrete: at the default 1e-3 the noise is an order of magnitude below the accuracy bounds.
 
-use crate::geometry::{orthonormal_basis, ray_sphere_first_hit, ray_sphere_segment};
+use crate::geometry::orthonormal_basis;
 use crate::phase::PhaseFunction;
 use crate::scattering::Context;
-use crate::units::{Direction, Length, Position, Spectrum, PI};
+use crate::units::{Direction, Position, Spectrum, PI};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 
@@ -211,25 +211,7 @@ impl Context {
     /// first solid body.
     fn free_flight(&self, pos: Position, dir: Direction, c: usize, rng: &mut Pcg64Mcg) -> Flight {
         let bodies = &self.scene.bodies;
-        let mut hit: Option<(Length, usize)> = None;
-        for (i, b) in bodies.iter().enumerate() {
-            if let Some(t) = ray_sphere_first_hit(pos, dir, b.centre_m, b.radius_m) {
-                if hit.is_none_or(|(th, _)| t < th) {
-                    hit = Some((t, i));
-                }
-            }
-        }
-        let t_end = hit.map_or(f64::INFINITY, |h| h.0);
-        let mut segments: Vec<(Length, Length, usize)> = bodies
-            .iter()
-            .enumerate()
-            .filter_map(|(i, b)| {
-                let a = b.atmosphere.as_ref()?;
-                let (t0, t1) = ray_sphere_segment(pos, dir, b.centre_m, a.top_radius)?;
-                (t0 < t_end).then_some((t0, t1.min(t_end), i))
-            })
-            .collect();
-        segments.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let (hit, segments) = self.ray_path(pos, dir);
         for (t0, t1, i) in segments {
             let b = &bodies[i];
             let a = b.atmosphere.as_ref().expect("segment has an atmosphere");

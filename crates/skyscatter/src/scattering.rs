@@ -112,8 +112,13 @@ impl Context {
         origin
     }
 
-    /// Radiance arriving at `origin` from direction `-dir` (i.e. seen looking along `dir`).
-    pub fn radiance(&self, origin: Position, dir: Direction) -> RaySample {
+    /// What a ray crosses: the first solid body it hits (distance, body index), and the segments
+    /// (t0, t1, body index) of every atmosphere before that, in order along the ray.
+    pub fn ray_path(
+        &self,
+        origin: Position,
+        dir: Direction,
+    ) -> (Option<(Length, usize)>, Vec<(Length, Length, usize)>) {
         let bodies = &self.scene.bodies;
         let mut hit: Option<(Length, usize)> = None;
         for (i, b) in bodies.iter().enumerate() {
@@ -134,6 +139,28 @@ impl Context {
             })
             .collect();
         segments.sort_by(|a, b| a.0.total_cmp(&b.0));
+        (hit, segments)
+    }
+
+    /// Sunlight reaching `p` through every body but `i` (1 in a one-body scene, where there is
+    /// nothing else to cross).
+    fn light_through_other_bodies(&self, i: usize, p: Position, omega_s: Direction, light: &LightSource) -> Spectrum {
+        if self.scene.bodies.len() == 1 {
+            return Spectrum::ONE;
+        }
+        filter_light_through_atmospheres(
+            &self.scene.bodies,
+            self.tables_for_light(),
+            p,
+            omega_s,
+            light.angular_radius,
+            Some(i),
+        )
+    }
+
+    /// Radiance arriving at `origin` from direction `-dir` (i.e. seen looking along `dir`).
+    pub fn radiance(&self, origin: Position, dir: Direction) -> RaySample {
+        let (hit, segments) = self.ray_path(origin, dir);
         let mut sample = RaySample { transmittance: Spectrum::ONE, ..Default::default() };
         for (t0, t1, i) in segments {
             let (l, t) = self.in_scattering(
@@ -184,7 +211,6 @@ impl Context {
         let own_tables = self.tables[i].as_ref();
         let light_tables = self.tables_for_light();
         let mode = self.scene.render.multiple_scattering;
-        let single_body = self.scene.bodies.len() == 1;
         let phases: Vec<Vec<Spectrum>> = lights.iter().map(|l| atmosphere.phase_values(dir.dot(l.direction))).collect();
         let rel0 = start - body.centre_m;
         let mut radiance = Spectrum::ZERO;
@@ -207,18 +233,7 @@ impl Context {
                     omega_s,
                     light.angular_radius,
                 );
-                let others = if single_body {
-                    Spectrum::ONE
-                } else {
-                    filter_light_through_atmospheres(
-                        &self.scene.bodies,
-                        light_tables,
-                        p,
-                        omega_s,
-                        light.angular_radius,
-                        Some(i),
-                    )
-                };
+                let others = self.light_through_other_bodies(i, p, omega_s, light);
                 let t_light = own * others;
                 let mut s = medium.sigma_s_phase * t_light;
                 match mode {
@@ -263,18 +278,7 @@ impl Context {
         for light in &self.lights {
             let omega_s = light.direction_from(q);
             let cos = n.dot(omega_s);
-            let others = if self.scene.bodies.len() == 1 {
-                Spectrum::ONE
-            } else {
-                filter_light_through_atmospheres(
-                    &self.scene.bodies,
-                    light_tables,
-                    q,
-                    omega_s,
-                    light.angular_radius,
-                    Some(i),
-                )
-            };
+            let others = self.light_through_other_bodies(i, q, omega_s, light);
             let mut received = Spectrum::ZERO;
             if cos > 0.0 {
                 let own = body_light_transmittance(

@@ -182,3 +182,17 @@ fn sky_view_path_matches_the_march() {
         }
     }
 }
+
+#[test]
+fn reference_mode_is_deterministic() {
+    // Seeded per ray: the same inputs give the same bits, run after run and thread after thread.
+    let mut scene = presets::scene("earth-reference").unwrap();
+    scene.render.multiple_scattering = MultipleScatteringMode::Reference;
+    let mut ctx = Context::new(scene).unwrap();
+    ctx.reference = skyscatter::reference::ReferenceSettings::for_pictures();
+    let o = ctx.snap_to_surface(Position::new(0.0, 0.0, 6_360_000.0));
+    let d = Direction::new(0.3, 0.2, 0.9).normalize();
+    let a = ctx.radiance(o, d).diffuse;
+    let b = std::thread::spawn(move || ctx.radiance(o, d).diffuse).join().unwrap();
+    assert_eq!(a.to_array().map(f64::to_bits), b.to_array().map(f64::to_bits));
+}
