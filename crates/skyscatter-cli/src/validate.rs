@@ -234,9 +234,11 @@ const EXPLANATION: &str = "## What the differences are
   scattering. Lighting the ground with the sky's own diffuse light (not only the direct sun, as
   published) is what keeps the top of the atmosphere over a bright ground (set B) within a few
   percent: without it the top is 8–19 % dark.
-* **`approx`** is the design writeup's heuristic: a soft ambient term weighted by density, height
-  and transmitted light, tuned once on this atmosphere at θ0 = 30°. Its errors are largest at
-  θ0 = 60° and over the bright ground, where no single ambient gain fits.
+* **`approx`** is the design writeup's heuristic (Algorithm 3): a soft ambient term weighted by
+  density, height and transmitted light, its gain tuned once on this atmosphere at θ0 = 30° over
+  a black ground. It has no term for light reflected by the ground, so over the albedo-0.3 ground
+  (set B) the sky seen from below is 15–25 % dark; over a black ground (set A) it is within a few
+  percent, darker at θ0 = 60° where the real multiple scattering is a larger share.
 ";
 
 fn svg_header(w: f64, h: f64) -> String {
