@@ -35,6 +35,9 @@ fn march_rays_per_second(ctx: &Context, rays: u32, threads: usize) -> Result<f64
 }
 
 pub fn run(a: BenchArgs) -> Result<(), Error> {
+    if a.gpu {
+        return run_gpu(&a);
+    }
     let mut scene = presets::scene("earth")?;
     scene.render.path = RenderPath::March;
     let ctx = Context::new(scene.clone())?;
@@ -84,6 +87,62 @@ pub fn run(a: BenchArgs) -> Result<(), Error> {
         println!("  all atmosphere tables    {:>9.1} ms  (transmittance, sky, MS, sky again)", t_all * 1e3);
         println!("  sky-view LUT             {:>9.1} ms  (192×108, 32 steps)", t_sky_view * 1e3);
         println!("  2048×1024 equirect       {:>9.1} ms  (from the sky-view LUT)", t_equirect * 1e3);
+    }
+    Ok(())
+}
+
+/// `bench --gpu`: per-pass GPU timestamps and whole 1920×1080 frames (every table rebuilt each
+/// frame) on both paths of the GPU renderer, on the `earth` preset.
+fn run_gpu(a: &BenchArgs) -> Result<(), Error> {
+    use skyscatter_gpu::bench::{bench_scene, time_frames};
+    use skyscatter_gpu::Path;
+    let (width, height) = (1920, 1080);
+    let gpu = skyscatter_gpu::Gpu::new()?;
+    let mut renderer = skyscatter_gpu::SkyRenderer::new(&gpu.device, &gpu.queue, skyscatter_gpu::bindings::LUT_FORMAT);
+    let lut_frames = a.frames.max(1);
+    let march_frames = (a.frames / 10).max(3);
+    let lut = time_frames(&gpu, &mut renderer, &bench_scene(Path::Lut, width, height)?, lut_frames)?;
+    let march = time_frames(&gpu, &mut renderer, &bench_scene(Path::RayMarch, width, height)?, march_frames)?;
+    let passes = |t: &skyscatter_gpu::bench::PathTimings| {
+        serde_json::Value::Object(
+            t.passes.iter().map(|(p, ms)| (p.label().to_string(), serde_json::json!(ms))).collect(),
+        )
+    };
+    if a.json {
+        println!(
+            "{}",
+            serde_json::json!({
+                "adapter": gpu.adapter_name(),
+                "width": width,
+                "height": height,
+                "timing": if lut.gpu_timestamps { "GPU timestamps, median" } else { "host clock around a blocking submit, median" },
+                "lut_frames": lut_frames,
+                "raymarch_frames": march_frames,
+                "lut_frame_ms": lut.frame_ms,
+                "raymarch_frame_ms": march.frame_ms,
+                "raymarch_over_lut": march.frame_ms / lut.frame_ms,
+                "lut_passes_ms": passes(&lut),
+                "raymarch_passes_ms": passes(&march),
+            })
+        );
+    } else {
+        let timing = if lut.gpu_timestamps { "GPU timestamps" } else { "host clock (no timestamp queries)" };
+        println!(
+            "skyscatter bench --gpu (earth preset, {width}×{height}, every table rebuilt per frame; {timing}, medians)"
+        );
+        println!("  adapter: {}", gpu.adapter_name());
+        for (t, frames) in [(&lut, lut_frames), (&march, march_frames)] {
+            let name = match t.path {
+                Path::Lut => "LUT path",
+                Path::RayMarch => "ray-march path",
+            };
+            println!("  {name} ({frames} frames)");
+            for (p, ms) in &t.passes {
+                println!("    {:<30} {:>10.3} ms", p.label(), ms);
+            }
+            println!("    {:<30} {:>10.3} ms", "whole frame", t.frame_ms);
+        }
+        println!("  ray march / LUT: {:.1}×", march.frame_ms / lut.frame_ms);
     }
     Ok(())
 }

@@ -136,7 +136,7 @@ pub struct RenderArgs {
     #[arg(long, value_delimiter = ',')]
     pub wavelengths: Option<Vec<f64>>,
     /// Physical exposure for spectral pictures: EV at ISO 100 (sunny daylight ≈ 15).
-    #[arg(long, default_value_t = 14.0, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = 13.0, allow_hyphen_values = true)]
     pub ev100: f64,
     /// No progress bar.
     #[arg(long)]
@@ -144,6 +144,9 @@ pub struct RenderArgs {
     /// Print one JSON line with width, height, seconds, rays_per_second, mode.
     #[arg(long)]
     pub json: bool,
+    /// Render on the GPU (wgpu over Vulkan; f32 shaders mirroring the CPU model).
+    #[arg(long)]
+    pub gpu: bool,
 }
 
 #[derive(Args)]
@@ -177,6 +180,9 @@ pub struct RadianceArgs {
     pub exact: bool,
     #[arg(long)]
     pub quiet: bool,
+    /// Sample the rays on the GPU (wgpu over Vulkan; f32 shaders mirroring the CPU model).
+    #[arg(long)]
+    pub gpu: bool,
 }
 
 #[derive(Args)]
@@ -212,6 +218,14 @@ pub struct BenchArgs {
     /// Rays per measurement.
     #[arg(long, default_value_t = 20000)]
     pub rays: u32,
+    /// Benchmark the GPU renderer instead: per-pass GPU timestamps and whole 1920×1080 frames
+    /// on the LUT path and the ray-march path.
+    #[arg(long)]
+    pub gpu: bool,
+    /// With --gpu: frames timed on the LUT path (median reported); the ray march times a tenth
+    /// of them, at least 3.
+    #[arg(long, default_value_t = 100)]
+    pub frames: usize,
 }
 
 pub fn presets(a: PresetsArgs) -> Result<(), Error> {

@@ -107,6 +107,7 @@ pub fn run(a: RadianceArgs) -> Result<(), Error> {
         None => (channels, vec![[0, 1, 2]]),
     };
     let mut columns: Vec<Vec<f64>> = vec![Vec::new(); wavelengths.len()];
+    let mut gpu = GpuSampler(None);
     for batch in &batches {
         let batch_scene = match &spectral {
             Some(_) => spectral_scene(&scene, batch.map(|i| wavelengths[i]))?,
@@ -125,7 +126,7 @@ pub fn run(a: RadianceArgs) -> Result<(), Error> {
             })
             .collect();
         let ctx = ctx.with_lights(lights);
-        let values = sample(&ctx, &rays.rays, a.quiet)?;
+        let values = if a.gpu { gpu.sample(&ctx, &rays.rays)? } else { sample(&ctx, &rays.rays, a.quiet)? };
         for (k, &i) in batch.iter().enumerate() {
             if columns[i].is_empty() {
                 columns[i] = values.iter().map(|v| v[k]).collect();
@@ -168,4 +169,22 @@ pub fn sample(ctx: &Context, rays: &[(Position, Direction)], quiet: bool) -> Res
         .collect();
     bar.finish_and_clear();
     out
+}
+
+/// `radiance --gpu`: the rays sampled by the GPU renderer's ray-query pass (one device for every
+/// batch of wavelengths).
+struct GpuSampler(Option<(skyscatter_gpu::Gpu, skyscatter_gpu::SkyRenderer)>);
+
+impl GpuSampler {
+    fn sample(&mut self, ctx: &Context, rays: &[(Position, Direction)]) -> Result<Vec<Spectrum>, Error> {
+        if self.0.is_none() {
+            let gpu = skyscatter_gpu::Gpu::new()?;
+            let renderer =
+                skyscatter_gpu::SkyRenderer::new(&gpu.device, &gpu.queue, skyscatter_gpu::bindings::LUT_FORMAT);
+            self.0 = Some((gpu, renderer));
+        }
+        let (gpu, renderer) = self.0.as_mut().expect("created above");
+        let values = skyscatter_gpu::headless::radiance(gpu, renderer, &ctx.scene, &ctx.lights, rays)?;
+        Ok(values.into_iter().map(|p| Spectrum::new(p[0] as f64, p[1] as f64, p[2] as f64)).collect())
+    }
 }

@@ -115,6 +115,9 @@ pub fn run(a: RenderArgs) -> Result<(), Error> {
     apply_flags(&mut scene, &a)?;
     scene.validate()?;
     let start = Instant::now();
+    if a.gpu {
+        return run_gpu(scene, &a, format, start);
+    }
     let spectral = match (a.spectral, &a.wavelengths) {
         (Some(n), _) => Some(SpectralSampling::even(n)?),
         (None, Some(list)) => Some(SpectralSampling::from_list(list)?),
@@ -221,4 +224,52 @@ fn sidecar_json(ctx: &Context, spectral: Option<&SpectralSampling>) -> String {
         "suns": suns,
     }))
     .expect("json")
+}
+
+/// `render --gpu`: the same picture from the GPU renderer, written by the same writers.
+fn run_gpu(scene: Scene, a: &RenderArgs, format: Format, start: Instant) -> Result<(), Error> {
+    if a.spectral.is_some() || a.wavelengths.is_some() {
+        return Err(Error::invalid(
+            "--gpu",
+            "with --spectral/--wavelengths",
+            "the scene's three channels: the GPU renderer has no spectral mode yet",
+        ));
+    }
+    let gpu = skyscatter_gpu::Gpu::new()?;
+    let mut renderer = skyscatter_gpu::SkyRenderer::new(&gpu.device, &gpu.queue, skyscatter_gpu::bindings::LUT_FORMAT);
+    let image = skyscatter_gpu::headless::render_image(&gpu, &mut renderer, &scene)?;
+    let sun_irradiance = scene.suns.first().map_or(glam::DVec3::ONE, |s| s.irradiance);
+    let tone_map = ToneMap::new(sun_irradiance, scene.camera.exposure_ev);
+    write(&image, tone_map, a, "W m^-2 sr^-1 nm^-1 (per channel, at the channel wavelengths)", image.height)?;
+    let mode = scene.render.multiple_scattering;
+    if format == Format::Exr && scene.camera.model == CameraModel::Equirect {
+        write_text(&sidecar_path(&a.output), &sidecar_json(&Context::new(scene)?, None))?;
+    }
+    let seconds = start.elapsed().as_secs_f64();
+    let path_name = image.path.name();
+    if a.json {
+        println!(
+            "{}",
+            serde_json::json!({
+                "width": image.width,
+                "height": image.height,
+                "seconds": seconds,
+                "rays_per_second": image.width as f64 * image.height as f64 / seconds,
+                "mode": mode.to_string(),
+                "path": path_name,
+                "gpu": gpu.adapter_name(),
+                "spectral_wavelengths": 0,
+                "output": a.output.display().to_string(),
+            })
+        );
+    } else if !a.quiet {
+        eprintln!(
+            "wrote {} ({}×{}, {mode}, {path_name}, GPU: {}) in {seconds:.2} s",
+            a.output.display(),
+            image.width,
+            image.height,
+            gpu.adapter_name()
+        );
+    }
+    Ok(())
 }

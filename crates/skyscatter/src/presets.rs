@@ -7,6 +7,7 @@ pub const PRESETS: &[(&str, &str)] = &[
     ("earth", include_str!("../presets/earth.toml")),
     ("earth-reference", include_str!("../presets/earth-reference.toml")),
     ("seed", include_str!("../presets/seed.toml")),
+    ("aircraft", include_str!("../presets/aircraft.toml")),
     ("mars", include_str!("../presets/mars.toml")),
     ("earth-orbit", include_str!("../presets/earth-orbit.toml")),
     ("lunar-eclipse", include_str!("../presets/lunar-eclipse.toml")),
