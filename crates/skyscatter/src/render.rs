@@ -194,7 +194,6 @@ pub struct Renderer<'a> {
     pub include_sun: bool,
 }
 
-/// Which integrator a renderer uses, for `--json` reports.
 impl<'a> Renderer<'a> {
     pub fn new(ctx: &'a Context, rig: CameraRig) -> Result<Self, Error> {
         let applies = SkyView::applies(ctx, &rig);
@@ -223,6 +222,7 @@ impl<'a> Renderer<'a> {
         Ok(Self { ctx, rig, sky_view, include_sun: ctx.scene.render.sun_disc })
     }
 
+    /// Which integrator this renderer uses, for `--json` reports.
     pub fn path_name(&self) -> &'static str {
         if self.sky_view.is_some() {
             "sky-view"

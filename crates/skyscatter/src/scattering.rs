@@ -86,7 +86,8 @@ impl Context {
         Ok(Self { scene, lights, tables, reference: Default::default() })
     }
 
-    /// Tables built elsewhere (e.g. with another ground albedo) can be swapped in.
+    /// The same scene lit by other suns (the `radiance` command uses a unit parallel beam); the
+    /// tables do not depend on the sun, so they are kept.
     pub fn with_lights(mut self, lights: Vec<LightSource>) -> Self {
         self.lights = lights;
         self

@@ -266,7 +266,7 @@ pub struct Scene {
     pub description: String,
     /// The wavelength of each channel. units: nm. domain: [360, 830].
     pub wavelengths_nm: [f64; 3],
-    /// How channels map to the display in RGB mode: each channel is shown as R, G, B.
+    /// Each channel is shown as R, G, B in a three-channel picture; bodies and suns follow.
     pub bodies: Vec<Body>,
     pub suns: Vec<Sun>,
     #[serde(default)]
