@@ -121,6 +121,8 @@ fn run_gpu(a: &BenchArgs) -> Result<(), Error> {
                 "lut_frame_ms": lut.frame_ms,
                 "raymarch_frame_ms": march.frame_ms,
                 "raymarch_over_lut": march.frame_ms / lut.frame_ms,
+                "lut_frame_host_ms": lut.host_frame_ms,
+                "raymarch_frame_host_ms": march.host_frame_ms,
                 "lut_passes_ms": passes(&lut),
                 "raymarch_passes_ms": passes(&march),
             })
@@ -141,6 +143,7 @@ fn run_gpu(a: &BenchArgs) -> Result<(), Error> {
                 println!("    {:<30} {:>10.3} ms", p.label(), ms);
             }
             println!("    {:<30} {:>10.3} ms", "whole frame", t.frame_ms);
+            println!("    {:<30} {:>10.3} ms", "whole frame, host clock", t.host_frame_ms);
         }
         println!("  ray march / LUT: {:.1}×", march.frame_ms / lut.frame_ms);
     }

@@ -13,6 +13,10 @@ pub struct PathTimings {
     pub path: Path,
     pub passes: Vec<(Pass, f64)>,
     pub frame_ms: f64,
+    /// Host wall clock around submitting one frame and waiting for the queue to be idle (median):
+    /// an upper bound that includes submission overhead, and a check on drivers whose
+    /// timestamps do not bracket the work (lavapipe's per-pass spans do not).
+    pub host_frame_ms: f64,
     /// True when the times come from GPU timestamps; false: from the host clock around a
     /// blocking submit (an adapter without timestamp queries).
     pub gpu_timestamps: bool,
@@ -53,6 +57,7 @@ pub fn time_frames(gpu: &Gpu, renderer: &mut SkyRenderer, scene: &Scene, frames:
     let queries = 2 * passes.len() as u32;
     let mut per_pass: Vec<Vec<f64>> = vec![Vec::new(); passes.len()];
     let mut whole = Vec::new();
+    let mut host = Vec::new();
     let query_set = gpu.timestamps.then(|| {
         gpu.device.create_query_set(&wgpu::QuerySetDescriptor {
             label: Some("timestamps"),
@@ -87,6 +92,7 @@ pub fn time_frames(gpu: &Gpu, renderer: &mut SkyRenderer, scene: &Scene, frames:
         if frame == 0 {
             continue; // warm-up: pipeline caches, first-use allocations
         }
+        host.push(host_ms);
         if query_set.is_some() {
             let bytes = read_buffer(gpu, &readback);
             let t: &[u64] = bytemuck::cast_slice(&bytes);
@@ -100,5 +106,5 @@ pub fn time_frames(gpu: &Gpu, renderer: &mut SkyRenderer, scene: &Scene, frames:
         }
     }
     let passes = passes.into_iter().zip(per_pass).map(|(p, v)| (p, median(v))).collect();
-    Ok(PathTimings { path, passes, frame_ms: median(whole), gpu_timestamps: query_set.is_some() })
+    Ok(PathTimings { path, passes, frame_ms: median(whole), host_frame_ms: median(host), gpu_timestamps: query_set.is_some() })
 }

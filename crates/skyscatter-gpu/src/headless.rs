@@ -154,8 +154,9 @@ const RAYS_PER_BATCH: usize = 1 << 21;
 
 /// Diffuse radiance along rays (scene frame, origin and unit direction), lit by `lights`
 /// (`skyscatter radiance`'s unit-irradiance suns). Origins within 1 mm of a body's surface are
-/// put just above it, as the CPU command does; in f32 "just above" is the next representable
-/// radius (0.5 m on Earth), since 1 mm above 6.36e6 m rounds back onto the sphere.
+/// put just above it, as the CPU command does; in f32 "just above" is
+/// `renderer::SURFACE_LIFT_ULPS` f32 steps of the radius (2 m on Earth), since 1 mm above
+/// 6.36e6 m rounds back onto the sphere.
 pub fn radiance(
     gpu: &Gpu,
     renderer: &mut SkyRenderer,
@@ -175,7 +176,7 @@ pub fn radiance(
                     if h.abs() <= 1e-3 {
                         let n = rel.normalize();
                         let r32 = b.radius_m as f32;
-                        let lifted = f32::from_bits(r32.to_bits() + 1).max((b.radius_m + 1e-3) as f32);
+                        let lifted = f32::from_bits(r32.to_bits() + crate::renderer::SURFACE_LIFT_ULPS);
                         o = b.centre_m + n * lifted as f64;
                     }
                 }
@@ -214,4 +215,16 @@ pub fn radiance(
         out.extend(values.chunks_exact(4).map(|p| [p[0], p[1], p[2]]));
     }
     Ok(out)
+}
+
+/// A read-back picture is a source of rows for the core's PNG and EXR writers.
+impl skyscatter::render::RowSource for Image {
+    fn size(&self) -> (u32, u32) {
+        (self.width, self.height)
+    }
+
+    fn render_rows(&self, y0: u32, y1: u32, _cancel: &std::sync::atomic::AtomicBool) -> Result<Vec<[f32; 3]>, Error> {
+        let w = self.width as usize;
+        Ok(self.pixels[y0 as usize * w..y1 as usize * w].to_vec())
+    }
 }

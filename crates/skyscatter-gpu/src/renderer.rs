@@ -73,6 +73,26 @@ pub fn choose_path(scene: &Scene, lights: &[LightSource], camera: DVec3) -> Resu
     }
 }
 
+/// A camera on (or a hair above) a body's surface, put `SURFACE_LIFT_ULPS` f32 steps of the
+/// radius above it (2 m on Earth). On the sphere itself every upward ray meets the surface at
+/// t = 0; the f32 frame cannot hold the 1 mm lift the CPU's radiance command uses, and a
+/// position's length in f32 is good to about one step, so four keep the camera outside.
+pub const SURFACE_LIFT_ULPS: u32 = 4;
+
+pub fn lift_off_surfaces(scene: &Scene, camera: DVec3) -> DVec3 {
+    let mut p = camera;
+    for b in &scene.bodies {
+        let rel = p - b.centre_m;
+        let r32 = b.radius_m as f32;
+        let lifted = f32::from_bits(r32.to_bits() + SURFACE_LIFT_ULPS) as f64;
+        let d = rel.length();
+        if d > 0.0 && d >= b.radius_m - 1e-3 && d < lifted {
+            p = b.centre_m + rel / d * lifted;
+        }
+    }
+    p
+}
+
 struct Table {
     _texture: wgpu::Texture,
     view: wgpu::TextureView,
@@ -315,7 +335,9 @@ impl SkyRenderer {
     pub fn update_with(&mut self, scene: &Scene, rig: &CameraRig, lights: &[LightSource]) -> Result<Path, Error> {
         validate_for_gpu(scene, lights)?;
         let path = choose_path(scene, lights, rig.position)?;
-        let uniforms = scene_uniforms(scene, rig, lights, rig.position, self.depth);
+        let mut rig = *rig;
+        rig.position = lift_off_surfaces(scene, rig.position);
+        let uniforms = scene_uniforms(scene, &rig, lights, rig.position, self.depth);
         self.queue.write_buffer(&self.scene_buffer, 0, bytemuck::bytes_of(&uniforms));
         self.frame = Some(Frame { uniforms, path });
         Ok(path)
@@ -412,6 +434,30 @@ impl SkyRenderer {
     /// format with `STORAGE_BINDING` usage.
     pub fn record(&self, encoder: &mut wgpu::CommandEncoder, target: &wgpu::TextureView) {
         self.record_timed(encoder, target, None);
+    }
+
+    /// `record` without the tables that depend only on the bodies and their atmospheres
+    /// (transmittance, ground irradiance, multiple scattering: the last `record`'s are reused)
+    /// and without the aerial-perspective froxels: for a caller whose camera and suns move every
+    /// frame while its bodies stay, and that draws no geometry of its own (the web viewer). The
+    /// caller calls `record` once after any change to a body's radius, albedo or atmosphere.
+    pub fn record_view(&self, encoder: &mut wgpu::CommandEncoder, target: &wgpu::TextureView) {
+        let frame = *self.frame();
+        for pass in self.passes() {
+            let per_frame = matches!(pass, Pass::SkyViewLut | Pass::RenderSkyView | Pass::RenderMarch);
+            if !per_frame {
+                continue;
+            }
+            let size = self.workgroups(pass, &frame);
+            match self.table_groups.get(&pass) {
+                Some(group) => self.dispatch(encoder, pass, group, size, None),
+                None => {
+                    let group =
+                        self.bind_group(pass, &[(Resource::Output, wgpu::BindingResource::TextureView(target))]);
+                    self.dispatch(encoder, pass, &group, size, None);
+                }
+            }
+        }
     }
 
     /// `record`, writing each pass's begin and end timestamps into `timing`'s query set from

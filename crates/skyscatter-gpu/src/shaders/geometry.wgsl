@@ -35,12 +35,27 @@ fn ray_sphere_segment(origin: Position, direction: Direction, centre: Position, 
 
 /// First hit of a solid sphere ahead (t >= 0; an origin inside counts as a hit at 0). The
 /// distance is `t_near`; `hit` false when there is none.
+///
+/// Decided from (r, μ) about the centre, as Bruneton's `RayIntersectsGround`, rather than from
+/// the sign of t_far: for an origin a metre above a planet, t_far of a rising ray is −1 m in
+/// exact arithmetic but the difference of two 4e6 m terms in f32, ±1 m, which would let the
+/// ground behind the camera "hit". A ray leaving a sphere it is outside of never meets it.
 fn ray_sphere_first_hit(origin: Position, direction: Direction, centre: Position, radius: Length) -> RaySphere {
-    let s = ray_sphere_intersections(origin, direction, centre, radius);
-    if (!s.hit || s.t_far < 0.0) {
+    let oc = origin - centre;
+    let r = length(oc);
+    if (r <= radius) {
+        return RaySphere(0.0, 0.0, true);
+    }
+    let mu = dot(oc, direction) / r;
+    if (mu >= 0.0) {
         return RaySphere(0.0, 0.0, false);
     }
-    return RaySphere(max(s.t_near, 0.0), max(s.t_near, 0.0), true);
+    let b = r * sqrt(max((1.0 - mu) * (1.0 + mu), 0.0));
+    if (b > radius) {
+        return RaySphere(0.0, 0.0, false);
+    }
+    let t = max(-r * mu - sqrt((radius - b) * (radius + b)), 0.0);
+    return RaySphere(t, t, true);
 }
 
 /// (t_ca, b): distance along the ray to the closest approach to `centre`, and the impact

@@ -1,0 +1,97 @@
+//! The GPU pictures against the CPU reference renderer (the core's double-precision march).
+//!
+//! Thresholds, as the issue sets them, and why they are reachable and meaningful:
+//! - PSNR of the 8-bit sRGB pictures ≥ 40 dB: an RMS difference of 2.5 of 255 levels, below
+//!   what is visible side by side, yet a misplaced horizon, a wrong shadow or a missing term
+//!   costs far more (a 1 % sky-wide bias alone is ~45 dB, a one-pixel shift of the limb ~35).
+//! - Mean relative error of linear radiance ≤ 1 % over pixels brighter than 1 % of the image's
+//!   maximum: the GPU evaluates the same integrals in f32 (≈1e-6 relative per operation, ~1e-4
+//!   after the exponentials of long paths) and, on the LUT path, interpolates a 192 × 108
+//!   sky-view table, which the CPU twin of that table keeps within 0.3 % of the march on these
+//!   scenes; 1 % leaves room for both while catching any physics slip (a phase function, a
+//!   missing multiple-scattering term or a wrong transmittance is several percent). The 1 %
+//!   brightness floor keeps a mostly dark frame (the eclipse, the night side) from passing on
+//!   its darkness.
+//!
+//! The sun disc is left out of the compared pictures: it is ~10⁵ times brighter than the sky,
+//! so the "bright" pixels would be the disc alone, and whether a pixel centre on its rim falls
+//! inside is decided by f32 round-off of a cosine within 1e-7 of 1.
+//!
+//! Small pictures (160 × 90, 128 × 64) keep the CPU reference and lavapipe's software Vulkan
+//! fast.
+
+mod common;
+
+use common::{assert_close, cpu_reference, harness};
+use skyscatter::scene::{CameraModel, RenderPath};
+use skyscatter::{presets, Scene};
+use skyscatter_gpu::Path;
+
+const MIN_PSNR_DB: f64 = 40.0;
+const MAX_MEAN_RELATIVE_ERROR: f64 = 0.01;
+
+fn scene(preset: &str, width: u32, height: u32) -> Scene {
+    let mut s = presets::scene(preset).unwrap();
+    s.camera.width = width;
+    s.camera.height = height;
+    s.render.sun_disc = false;
+    s
+}
+
+fn check(name: &str, scene: &Scene, expected_path: Path) {
+    let Some(h) = harness(name) else { return };
+    let gpu = h.render(scene);
+    assert_eq!(gpu.path, expected_path, "{name}: path");
+    let cpu = cpu_reference(scene);
+    assert_close(name, scene, &gpu.pixels, &cpu, MIN_PSNR_DB, MAX_MEAN_RELATIVE_ERROR);
+}
+
+#[test]
+fn earth_noon() {
+    let mut s = scene("earth", 160, 90);
+    s.suns[0].elevation_deg = 60.0;
+    check("earth-noon", &s, Path::Lut);
+}
+
+#[test]
+fn earth_sunset() {
+    let mut s = scene("earth", 160, 90);
+    s.suns[0].elevation_deg = 1.0;
+    check("earth-sunset", &s, Path::Lut);
+}
+
+#[test]
+fn earth_equirect() {
+    let mut s = scene("earth", 128, 64);
+    s.camera.model = CameraModel::Equirect;
+    check("earth-equirect", &s, Path::Lut);
+}
+
+#[test]
+fn seed() {
+    check("seed", &scene("seed", 160, 90), Path::Lut);
+}
+
+#[test]
+fn mars() {
+    check("mars", &scene("mars", 160, 90), Path::Lut);
+}
+
+#[test]
+fn earth_orbit() {
+    check("earth-orbit", &scene("earth-orbit", 160, 90), Path::RayMarch);
+}
+
+#[test]
+fn lunar_eclipse() {
+    check("lunar-eclipse", &scene("lunar-eclipse", 160, 90), Path::RayMarch);
+}
+
+/// The ray-march path on a scene the LUT path would take: the two GPU paths agree with the same
+/// reference.
+#[test]
+fn earth_ray_march_path() {
+    let mut s = scene("earth", 160, 90);
+    s.render.path = RenderPath::March;
+    check("earth-march", &s, Path::RayMarch);
+}
