@@ -100,7 +100,7 @@ fn run_gpu(a: &BenchArgs) -> Result<(), Error> {
     let gpu = skyscatter_gpu::Gpu::new()?;
     let mut renderer = skyscatter_gpu::SkyRenderer::new(&gpu.device, &gpu.queue, skyscatter_gpu::bindings::LUT_FORMAT);
     let lut_frames = a.frames.max(1);
-    let march_frames = (a.frames / 10).max(3);
+    let march_frames = (a.frames / 10).max(1);
     let lut = time_frames(&gpu, &mut renderer, &bench_scene(Path::Lut, width, height)?, lut_frames)?;
     let march = time_frames(&gpu, &mut renderer, &bench_scene(Path::RayMarch, width, height)?, march_frames)?;
     let passes = |t: &skyscatter_gpu::bench::PathTimings| {

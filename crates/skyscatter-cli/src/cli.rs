@@ -223,7 +223,7 @@ pub struct BenchArgs {
     #[arg(long)]
     pub gpu: bool,
     /// With --gpu: frames timed on the LUT path (median reported); the ray march times a tenth
-    /// of them, at least 3.
+    /// of them, at least 1.
     #[arg(long, default_value_t = 100)]
     pub frames: usize,
 }
