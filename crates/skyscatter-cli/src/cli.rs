@@ -24,6 +24,18 @@ pub enum Command {
     Bench(BenchArgs),
     /// Compare radiance with the CDISORT reference data and write a report.
     Validate(ValidateArgs),
+    /// Serve the interactive web viewer at http://127.0.0.1:PORT/ and open it in a browser.
+    View(ViewArgs),
+}
+
+#[derive(Args)]
+pub struct ViewArgs {
+    /// Port on 127.0.0.1 (0: any free port; the URL printed names it).
+    #[arg(long, default_value_t = 8137)]
+    pub port: u16,
+    /// Do not open a browser; only print the URL.
+    #[arg(long)]
+    pub no_open: bool,
 }
 
 /// Where the scene comes from, and field overrides.

@@ -5,6 +5,7 @@ mod cli;
 mod radiance;
 mod render;
 mod validate;
+mod view;
 
 use clap::Parser;
 use std::process::ExitCode;
@@ -41,6 +42,7 @@ fn main() -> ExitCode {
         cli::Command::Presets(a) => cli::presets(a),
         cli::Command::Bench(a) => bench::run(a),
         cli::Command::Validate(a) => validate::run(a),
+        cli::Command::View(a) => view::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

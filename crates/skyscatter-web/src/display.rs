@@ -1,0 +1,156 @@
+//! The display pass (`display.wgsl`): the renderer's linear radiance, tone-mapped as the core's
+//! `ToneMap` does, drawn into the canvas's texture with one full-screen triangle.
+
+use bytemuck::{Pod, Zeroable};
+use skyscatter::render::ToneMap;
+use skyscatter::units::Spectrum;
+use skyscatter::Scene;
+
+/// `ToneMap` of `display.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+struct ToneMapUniforms {
+    white_point: [f32; 4],
+    exposure: [f32; 4],
+}
+
+/// The format the renderer writes radiance in: half floats are storage-capable in every WebGPU
+/// implementation and hold the sun's disc (about 10⁵ W m⁻² sr⁻¹ nm⁻¹) without overflow.
+pub const RADIANCE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+
+pub struct Display {
+    pipeline: wgpu::RenderPipeline,
+    layout: wgpu::BindGroupLayout,
+    uniforms: wgpu::Buffer,
+    /// The radiance texture at the canvas's size, its view, and the bind group reading it.
+    radiance: Option<(wgpu::Texture, wgpu::TextureView, wgpu::BindGroup)>,
+}
+
+impl Display {
+    pub fn new(device: &wgpu::Device, canvas_format: wgpu::TextureFormat) -> Self {
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("display.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("display.wgsl").into()),
+        });
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("display"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
+            ],
+        });
+        let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("tone map"),
+            size: std::mem::size_of::<ToneMapUniforms>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("display"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("display"),
+            layout: Some(&pipeline_layout),
+            vertex: wgpu::VertexState {
+                module: &module,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            fragment: Some(wgpu::FragmentState {
+                module: &module,
+                entry_point: Some("fs_main"),
+                compilation_options: Default::default(),
+                targets: &[Some(canvas_format.into())],
+            }),
+            primitive: Default::default(),
+            depth_stencil: None,
+            multisample: Default::default(),
+            multiview_mask: None,
+            cache: None,
+        });
+        Self { pipeline, layout, uniforms, radiance: None }
+    }
+
+    /// The tone map of `scene` (its first sun's colour, its exposure), and a radiance texture of
+    /// the scene camera's size. Returns the view the renderer writes into.
+    pub fn update(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, scene: &Scene) -> &wgpu::TextureView {
+        let irradiance = scene.suns.first().map_or(Spectrum::ONE, |s| s.irradiance);
+        let tone = ToneMap::new(irradiance, scene.camera.exposure_ev);
+        let w = tone.white_point;
+        let u = ToneMapUniforms {
+            white_point: [w.x as f32, w.y as f32, w.z as f32, 0.0],
+            exposure: [tone.exposure as f32, 0.0, 0.0, 0.0],
+        };
+        queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&u));
+        let size = wgpu::Extent3d { width: scene.camera.width, height: scene.camera.height, depth_or_array_layers: 1 };
+        if self.radiance.as_ref().is_none_or(|(t, _, _)| t.size() != size) {
+            let texture = device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("radiance"),
+                size,
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: RADIANCE_FORMAT,
+                usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING,
+                view_formats: &[],
+            });
+            let view = texture.create_view(&Default::default());
+            let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("display"),
+                layout: &self.layout,
+                entries: &[
+                    wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(&view) },
+                    wgpu::BindGroupEntry { binding: 1, resource: self.uniforms.as_entire_binding() },
+                ],
+            });
+            self.radiance = Some((texture, view, group));
+        }
+        &self.radiance.as_ref().expect("made above").1
+    }
+
+    pub fn radiance_view(&self) -> Option<&wgpu::TextureView> {
+        self.radiance.as_ref().map(|(_, v, _)| v)
+    }
+
+    /// Draw the tone-mapped radiance into `target` (the canvas's texture, the radiance's size).
+    pub fn record(&self, encoder: &mut wgpu::CommandEncoder, target: &wgpu::TextureView) {
+        let Some((_, _, group)) = &self.radiance else { return };
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("display"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: target,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::BLACK), store: wgpu::StoreOp::Store },
+            })],
+            depth_stencil_attachment: None,
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(&self.pipeline);
+        pass.set_bind_group(0, group, &[]);
+        pass.draw(0..3, 0..1);
+    }
+}

@@ -1,0 +1,18 @@
+//! The skyscatter web viewer.
+//!
+//! The page (`www/`) owns the controls, the URL and the animation; this crate owns everything
+//! that knows the model: which controls a preset has and what they change ([`state`], plain Rust,
+//! tested on the host), and, on wasm32 only, the canvas: skyscatter-gpu's `SkyRenderer` (the
+//! same WGSL as the native GPU path) writing linear radiance, and the display pass (`display`)
+//! that tone-maps it into the canvas as the core's `ToneMap` does (`viewer`).
+//!
+//! `scripts/build-web.sh` builds it for `wasm32-unknown-unknown`, runs `wasm-bindgen` and writes
+//! the page and the module to `crates/skyscatter-web/dist/`, which `skyscatter view` embeds.
+//! On the host the crate is only [`state`], so a plain `cargo build` needs no wasm tools.
+
+pub mod state;
+
+#[cfg(target_arch = "wasm32")]
+mod display;
+#[cfg(target_arch = "wasm32")]
+mod viewer;

@@ -1,0 +1,639 @@
+//! The viewer's state, what its controls and its URL hold, and how it becomes a scene.
+//!
+//! A state is a preset name plus only the controls the user moved. A link therefore carries just
+//! the differences, and a preset shown untouched is the preset exactly: the picture
+//! `skyscatter render --preset NAME` makes. Every control is one or two `--set` overrides of the
+//! core's scene schema ([`apply_override`]), which is also how the page prints the command line
+//! that renders the same scene on the CPU.
+//!
+//! This module has no browser code: it builds and is tested on the host.
+
+use serde::Serialize;
+use serde_json::{Map, Value};
+use skyscatter::density::DensityProfile;
+use skyscatter::phase::PhaseFunction;
+use skyscatter::scene::apply_override;
+use skyscatter::units::Spectrum;
+use skyscatter::{presets, Error, Scene};
+
+/// The control panel's groups, in display order.
+pub const GROUPS: &[&str] = &["Sun", "Atmosphere", "Multiple scattering", "Camera"];
+
+/// How a control is shown.
+#[derive(Clone, Debug, Serialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum Widget {
+    /// A slider; `log` maps its position to the value logarithmically (min > 0).
+    Range { min: f64, max: f64, log: bool },
+    /// An `#rrggbb` colour, the linear value of each channel divided by the largest.
+    Colour,
+    /// One of `options`.
+    Choice { options: Vec<&'static str> },
+}
+
+/// One control as the page builds it: its key in the state and the URL, where it is shown, its
+/// value in the chosen preset, and whether it applies there.
+#[derive(Clone, Debug, Serialize)]
+pub struct Control {
+    pub key: &'static str,
+    pub group: &'static str,
+    pub label: String,
+    /// units of the value, as shown beside it ("deg", "m", "×", …); empty for none.
+    pub unit: &'static str,
+    #[serde(flatten)]
+    pub widget: Widget,
+    /// The preset's own value (a number, or a string for colours and choices).
+    pub value: Value,
+    /// False where the preset has nothing this control changes (no ozone, an absolute camera…).
+    pub enabled: bool,
+    /// Why a control is disabled, or what it means in this preset.
+    pub note: String,
+}
+
+/// What the controls of a preset act on: constituent and body indices found once.
+struct Roles {
+    body: usize,
+    has_atmosphere: bool,
+    rayleigh: Option<usize>,
+    mie: Option<usize>,
+    ozone: Option<usize>,
+    sun_by_angles: bool,
+    camera_by_observer: bool,
+}
+
+impl Roles {
+    fn of(scene: &Scene) -> Self {
+        let body = scene.observer_body().unwrap_or(0);
+        let atmosphere = scene.bodies[body].atmosphere.as_ref();
+        let find = |f: &dyn Fn(&skyscatter::atmosphere::Constituent) -> bool| {
+            atmosphere.and_then(|a| a.constituents.iter().position(f))
+        };
+        Self {
+            body,
+            has_atmosphere: atmosphere.is_some(),
+            rayleigh: find(&|c| c.phase == PhaseFunction::Rayleigh),
+            // The aerosol: the first constituent with a forward-peaked phase function (Earth's
+            // "mie", Mars' "dust").
+            mie: find(&|c| {
+                matches!(c.phase, PhaseFunction::HenyeyGreenstein { .. } | PhaseFunction::CornetteShanks { .. })
+            }),
+            ozone: find(&|c| c.name == "ozone"),
+            sun_by_angles: scene.suns.first().is_some_and(|s| s.direction.is_none() && s.position_m.is_none()),
+            camera_by_observer: scene.camera.position_m.is_none(),
+        }
+    }
+}
+
+/// The preset a state names, parsed.
+pub fn preset_scene(name: &str) -> Result<Scene, Error> {
+    presets::scene(name)
+}
+
+/// Every control for `preset`, with the preset's values, in display order.
+pub fn controls(preset: &str) -> Result<Vec<Control>, Error> {
+    let scene = preset_scene(preset)?;
+    let roles = Roles::of(&scene);
+    let body = &scene.bodies[roles.body];
+    let atmosphere = body.atmosphere.as_ref();
+    let constituent = |i: Option<usize>| i.and_then(|i| atmosphere.map(|a| &a.constituents[i]));
+    let sun = &scene.suns[0];
+    let mut out = Vec::new();
+    let mut push = |key, group, label: &str, unit, widget, value: Value, enabled: bool, note: &str| {
+        out.push(Control { key, group, label: label.to_string(), unit, widget, value, enabled, note: note.to_string() })
+    };
+    let range = |min, max| Widget::Range { min, max, log: false };
+    let log = |min, max| Widget::Range { min, max, log: true };
+    let no_sun_angles = "this preset gives the sun as a direction in the scene frame";
+    let sun_note = if roles.sun_by_angles { "" } else { no_sun_angles };
+    push(
+        "sun_el",
+        "Sun",
+        "Elevation",
+        "deg",
+        range(-30.0, 90.0),
+        sun.elevation_deg.into(),
+        roles.sun_by_angles,
+        sun_note,
+    );
+    push("sun_az", "Sun", "Azimuth", "deg", range(0.0, 360.0), sun.azimuth_deg.into(), roles.sun_by_angles, sun_note);
+    push(
+        "sun_irr",
+        "Sun",
+        "Irradiance",
+        "W m⁻² nm⁻¹",
+        log(0.01, 100.0),
+        mean(sun.irradiance).into(),
+        true,
+        "mean over the channels",
+    );
+    push("sun_color", "Sun", "Colour", "", Widget::Colour, colour_hex(sun.irradiance).into(), true, "");
+
+    let no_air = "this body has no atmosphere";
+    let rayleigh = constituent(roles.rayleigh);
+    let mie = constituent(roles.mie);
+    let ozone = constituent(roles.ozone);
+    push(
+        "ray_strength",
+        "Atmosphere",
+        "Rayleigh strength",
+        "×",
+        log(1.0 / 64.0, 64.0),
+        1.0.into(),
+        rayleigh.is_some(),
+        if rayleigh.is_some() { "multiplies the scattering coefficients" } else { no_air },
+    );
+    push(
+        "ray_color",
+        "Atmosphere",
+        "Rayleigh colour",
+        "",
+        Widget::Colour,
+        rayleigh.map_or(Value::from("#000000"), |c| colour_hex(c.scattering).into()),
+        rayleigh.is_some(),
+        "",
+    );
+    push(
+        "mie_strength",
+        "Atmosphere",
+        "Mie strength",
+        "×",
+        log(1.0 / 64.0, 64.0),
+        1.0.into(),
+        mie.is_some(),
+        if mie.is_some() { "multiplies the scattering coefficients" } else { no_air },
+    );
+    push(
+        "mie_color",
+        "Atmosphere",
+        "Mie colour",
+        "",
+        Widget::Colour,
+        mie.map_or(Value::from("#000000"), |c| colour_hex(c.scattering).into()),
+        mie.is_some(),
+        "",
+    );
+    let g = mie.and_then(|c| c.phase.asymmetry()).map(mean).unwrap_or(0.0);
+    push(
+        "mie_g",
+        "Atmosphere",
+        "Mie g",
+        "",
+        range(-0.95, 0.95),
+        g.into(),
+        mie.is_some(),
+        "the same g in every channel once moved",
+    );
+    for (key, name, c) in [("ray_falloff", "Rayleigh", rayleigh), ("mie_falloff", "Mie", mie)] {
+        match c.map(|c| &c.density) {
+            Some(DensityProfile::Exponential { scale_height_m }) => push(
+                key,
+                "Atmosphere",
+                &format!("{name} scale height"),
+                "m",
+                log(100.0, 100_000.0),
+                (*scale_height_m).into(),
+                true,
+                "ρ = e^(−altitude / H)",
+            ),
+            Some(DensityProfile::NormalisedExponential { k }) => push(
+                key,
+                "Atmosphere",
+                &format!("{name} k_R"),
+                "",
+                range(0.0, 100.0),
+                (*k).into(),
+                true,
+                "ρ_R = e^(−k_R h), h normalised",
+            ),
+            Some(DensityProfile::NormalisedMie { k }) => push(
+                key,
+                "Atmosphere",
+                &format!("{name} k_M"),
+                "",
+                range(0.0, 200.0),
+                (*k).into(),
+                true,
+                "ρ_M = e^(−k_M h)(1 − h)³, h normalised",
+            ),
+            _ => push(
+                key,
+                "Atmosphere",
+                &format!("{name} falloff"),
+                "",
+                range(0.0, 1.0),
+                0.0.into(),
+                false,
+                "this preset's profile has no falloff parameter",
+            ),
+        }
+    }
+    push(
+        "ozone",
+        "Atmosphere",
+        "Ozone",
+        "×",
+        range(0.0, 4.0),
+        1.0.into(),
+        ozone.is_some(),
+        if ozone.is_some() { "multiplies the ozone absorption" } else { "this preset has no ozone layer" },
+    );
+    push(
+        "radius_km",
+        "Atmosphere",
+        "Planet radius",
+        "km",
+        log(100.0, 100_000.0),
+        (body.radius_m / 1e3).into(),
+        true,
+        "",
+    );
+    let height_km = atmosphere.map_or(0.0, |a| (a.top_radius - body.radius_m) / 1e3);
+    push(
+        "height_km",
+        "Atmosphere",
+        "Atmosphere height",
+        "km",
+        log(1.0, 2000.0),
+        height_km.into(),
+        roles.has_atmosphere,
+        if roles.has_atmosphere { "" } else { no_air },
+    );
+    push(
+        "albedo",
+        "Atmosphere",
+        "Ground albedo",
+        "",
+        range(0.0, 1.0),
+        mean(body.albedo).into(),
+        true,
+        "grey once moved",
+    );
+
+    push(
+        "ms",
+        "Multiple scattering",
+        "Mode",
+        "",
+        Widget::Choice { options: vec!["none", "approx", "lut"] },
+        scene.render.multiple_scattering.to_string().into(),
+        true,
+        "none: single scattering; approx: the writeup's heuristic; lut: Hillaire 2020",
+    );
+
+    let absolute = "this preset places the camera at an absolute position";
+    let cam_note = if roles.camera_by_observer { "" } else { absolute };
+    push(
+        "alt_m",
+        "Camera",
+        "Altitude",
+        "m",
+        log(1.0, 1e9),
+        scene.observer.altitude_m.max(1.0).into(),
+        roles.camera_by_observer,
+        cam_note,
+    );
+    push(
+        "fov",
+        "Camera",
+        "Field of view",
+        "deg",
+        range(5.0, 150.0),
+        scene.camera.fov_deg.unwrap_or(60.0).into(),
+        true,
+        "horizontal",
+    );
+    push(
+        "view_el",
+        "Camera",
+        "View elevation",
+        "deg",
+        range(-90.0, 90.0),
+        scene.camera.view_elevation_deg.into(),
+        roles.camera_by_observer,
+        if roles.camera_by_observer { "or drag the picture" } else { absolute },
+    );
+    push(
+        "view_az",
+        "Camera",
+        "View azimuth",
+        "deg",
+        range(-180.0, 180.0),
+        scene.camera.view_azimuth_deg.into(),
+        roles.camera_by_observer,
+        if roles.camera_by_observer { "from the sun's azimuth; or drag the picture" } else { absolute },
+    );
+    push("exposure", "Camera", "Exposure", "EV", range(-10.0, 20.0), scene.camera.exposure_ev.into(), true, "");
+    Ok(out)
+}
+
+/// The `--set` overrides a state stands for, in a stable order: `(path, TOML value)`.
+pub fn overrides(state: &Map<String, Value>) -> Result<Vec<(String, String)>, Error> {
+    let preset = preset_name(state)?;
+    let scene = preset_scene(preset)?;
+    let roles = Roles::of(&scene);
+    let b = roles.body;
+    let body = &scene.bodies[b];
+    let atmosphere = body.atmosphere.as_ref();
+    let mut out: Vec<(String, String)> = Vec::new();
+    let mut set = |path: String, value: String| out.push((path, value));
+
+    let sun = &scene.suns[0];
+    if let Some(v) = number(state, "sun_el")? {
+        set("suns[0].elevation_deg".into(), toml_f64(v));
+    }
+    if let Some(v) = number(state, "sun_az")? {
+        set("suns[0].azimuth_deg".into(), toml_f64(v));
+    }
+    if state.contains_key("sun_irr") || state.contains_key("sun_color") {
+        let level = number(state, "sun_irr")?.unwrap_or_else(|| mean(sun.irradiance));
+        let colour = colour(state, "sun_color")?.unwrap_or(sun.irradiance);
+        let m = mean(colour);
+        let irradiance = if m > 0.0 { colour * (level / m) } else { Spectrum::ZERO };
+        set("suns[0].irradiance".into(), toml_spectrum(irradiance));
+    }
+    if let Some(a) = atmosphere {
+        let c = |i: usize| format!("bodies[{b}].atmosphere.constituents[{i}]");
+        for (index, strength_key, colour_key, falloff_key) in [
+            (roles.rayleigh, "ray_strength", "ray_color", "ray_falloff"),
+            (roles.mie, "mie_strength", "mie_color", "mie_falloff"),
+        ] {
+            let Some(i) = index else { continue };
+            let constituent = &a.constituents[i];
+            if let Some(v) = number(state, strength_key)? {
+                set(format!("{}.strength", c(i)), toml_f64(constituent.strength * v));
+            }
+            if let Some(rgb) = colour(state, colour_key)? {
+                let scale = constituent.scattering.max_element();
+                set(format!("{}.scattering", c(i)), toml_spectrum(rgb * scale));
+            }
+            if let Some(v) = number(state, falloff_key)? {
+                match &constituent.density {
+                    DensityProfile::Exponential { .. } => set(format!("{}.density.scale_height_m", c(i)), toml_f64(v)),
+                    DensityProfile::NormalisedExponential { .. } | DensityProfile::NormalisedMie { .. } => {
+                        set(format!("{}.density.k", c(i)), toml_f64(v))
+                    }
+                    _ => {}
+                }
+            }
+        }
+        if let (Some(i), Some(g)) = (roles.mie, number(state, "mie_g")?) {
+            set(format!("{}.phase.g", c(i)), toml_spectrum(Spectrum::splat(g)));
+        }
+        if let (Some(i), Some(v)) = (roles.ozone, number(state, "ozone")?) {
+            set(format!("{}.absorption", c(i)), toml_spectrum(a.constituents[i].absorption * v));
+        }
+    }
+    let radius = number(state, "radius_km")?.map(|km| km * 1e3);
+    if let Some(r) = radius {
+        set(format!("bodies[{b}].radius_m"), toml_f64(r));
+    }
+    if let Some(a) = atmosphere {
+        // The shell's top moves with the planet so that a new radius keeps the air's height.
+        let height = number(state, "height_km")?.map(|km| km * 1e3);
+        if radius.is_some() || height.is_some() {
+            let r = radius.unwrap_or(body.radius_m);
+            let h = height.unwrap_or(a.top_radius - body.radius_m);
+            set(format!("bodies[{b}].atmosphere.top_radius_m"), toml_f64(r + h));
+        }
+    }
+    if let Some(v) = number(state, "albedo")? {
+        set(format!("bodies[{b}].albedo"), toml_spectrum(Spectrum::splat(v)));
+    }
+    if let Some(v) = state.get("ms") {
+        let mode = v.as_str().unwrap_or_default();
+        mode.parse::<skyscatter::scene::MultipleScatteringMode>()?;
+        set("render.multiple_scattering".into(), format!("\"{mode}\""));
+    }
+    for (key, path) in [
+        ("alt_m", "observer.altitude_m"),
+        ("fov", "camera.fov_deg"),
+        ("view_el", "camera.view_elevation_deg"),
+        ("view_az", "camera.view_azimuth_deg"),
+        ("exposure", "camera.exposure_ev"),
+    ] {
+        if let Some(v) = number(state, key)? {
+            set(path.into(), toml_f64(v));
+        }
+    }
+    Ok(out)
+}
+
+/// The scene a state shows, at the canvas size `width` × `height`, validated.
+pub fn scene(state: &Map<String, Value>, width: u32, height: u32) -> Result<Scene, Error> {
+    let preset = preset_name(state)?;
+    let mut doc = presets::document(preset)?;
+    for (path, value) in overrides(state)? {
+        apply_override(&mut doc, &format!("{path}={value}"))?;
+    }
+    let mut scene = Scene::from_value(doc, &format!("preset {preset}"))?;
+    scene.camera.width = width.max(1);
+    scene.camera.height = height.max(1);
+    scene.validate()?;
+    Ok(scene)
+}
+
+/// The command that renders the same scene with the CPU reference renderer.
+pub fn command_line(state: &Map<String, Value>, width: u32, height: u32) -> Result<String, Error> {
+    let mut line = format!("skyscatter render --preset {} --width {width} --height {height}", preset_name(state)?);
+    for (path, value) in overrides(state)? {
+        let arg = format!("{path}={value}");
+        // Single quotes keep the shell away from brackets and double quotes.
+        line.push_str(&format!(" --set '{arg}'"));
+    }
+    Ok(line)
+}
+
+/// Elevation and compass azimuth (deg) of the ray through pixel `(x, y)` (pixels from the top
+/// left, fractional), in the observer's frame; `None` where the camera has no ray there.
+pub fn elevation_azimuth_at(scene: &Scene, x: f64, y: f64) -> Option<(f64, f64)> {
+    let rig = skyscatter::render::CameraRig::from_scene(scene);
+    if x < 0.0 || y < 0.0 {
+        return None;
+    }
+    // `CameraRig::ray` takes the pixel whose centre is at +0.5.
+    let d = rig.ray(x as u32, y as u32)?;
+    let elevation = d.z.clamp(-1.0, 1.0).asin().to_degrees();
+    let azimuth = d.x.atan2(d.y).to_degrees().rem_euclid(360.0);
+    Some((elevation, azimuth))
+}
+
+fn preset_name(state: &Map<String, Value>) -> Result<&str, Error> {
+    match state.get("preset") {
+        None => Ok(presets::DEFAULT_PRESET),
+        Some(Value::String(s)) => Ok(s),
+        Some(v) => Err(Error::invalid("preset", v, "a preset name")),
+    }
+}
+
+/// A numeric control; numbers may arrive as strings from the URL.
+fn number(state: &Map<String, Value>, key: &str) -> Result<Option<f64>, Error> {
+    let v = match state.get(key) {
+        None | Some(Value::Null) => return Ok(None),
+        Some(Value::Number(n)) => n.as_f64(),
+        Some(Value::String(s)) => s.trim().parse().ok(),
+        Some(_) => None,
+    };
+    match v {
+        Some(x) if x.is_finite() => Ok(Some(x)),
+        _ => Err(Error::invalid(key, state[key].clone(), "a finite number")),
+    }
+}
+
+fn colour(state: &Map<String, Value>, key: &str) -> Result<Option<Spectrum>, Error> {
+    let Some(v) = state.get(key) else {
+        return Ok(None);
+    };
+    v.as_str().and_then(parse_hex).map(Some).ok_or_else(|| Error::invalid(key, v, "a colour #rrggbb"))
+}
+
+fn parse_hex(s: &str) -> Option<Spectrum> {
+    let h = s.strip_prefix('#')?;
+    if h.len() != 6 || !h.is_ascii() {
+        return None;
+    }
+    let c = |i: usize| u8::from_str_radix(&h[i..i + 2], 16).ok().map(|b| b as f64 / 255.0);
+    Some(Spectrum::new(c(0)?, c(2)?, c(4)?))
+}
+
+/// A spectrum as `#rrggbb`, each channel divided by the largest (a colour, not a magnitude).
+pub fn colour_hex(s: Spectrum) -> String {
+    let m = s.max_element();
+    let n = if m > 0.0 { s / m } else { Spectrum::ZERO };
+    let b = |x: f64| (x.clamp(0.0, 1.0) * 255.0).round() as u8;
+    format!("#{:02x}{:02x}{:02x}", b(n.x), b(n.y), b(n.z))
+}
+
+fn mean(s: Spectrum) -> f64 {
+    s.element_sum() / 3.0
+}
+
+/// A float in TOML syntax: always with a fraction or exponent, so that it parses as a float.
+fn toml_f64(x: f64) -> String {
+    let s = format!("{x:?}");
+    if s.contains(['.', 'e', 'E']) || s.contains("inf") || s.contains("NaN") {
+        s
+    } else {
+        format!("{s}.0")
+    }
+}
+
+fn toml_spectrum(s: Spectrum) -> String {
+    format!("[{}, {}, {}]", toml_f64(s.x), toml_f64(s.y), toml_f64(s.z))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn state(json: &str) -> Map<String, Value> {
+        serde_json::from_str(json).unwrap()
+    }
+
+    #[test]
+    fn an_untouched_preset_is_the_preset() {
+        for name in presets::names() {
+            let s = state(&format!(r#"{{"preset": "{name}"}}"#));
+            assert!(overrides(&s).unwrap().is_empty(), "{name}");
+            let mut expected = presets::scene(name).unwrap();
+            expected.camera.width = 320;
+            expected.camera.height = 180;
+            assert_eq!(scene(&s, 320, 180).unwrap(), expected, "{name}");
+        }
+    }
+
+    #[test]
+    fn every_control_of_every_preset_builds_a_valid_scene_at_its_preset_value() {
+        for name in presets::names() {
+            let mut s = state(&format!(r#"{{"preset": "{name}"}}"#));
+            for c in controls(name).unwrap().into_iter().filter(|c| c.enabled) {
+                s.insert(c.key.to_string(), c.value.clone());
+            }
+            scene(&s, 64, 32).unwrap_or_else(|e| panic!("{name}: {e}"));
+        }
+    }
+
+    #[test]
+    fn controls_reach_their_scene_fields() {
+        let s = state(
+            r##"{"preset": "earth", "sun_el": 60, "sun_az": "90", "ray_strength": 2,
+                "mie_g": 0.5, "ray_falloff": 9000, "ozone": 0, "radius_km": 3000,
+                "albedo": 0.5, "ms": "approx", "alt_m": 1e9, "fov": 90, "exposure": -1,
+                "sun_irr": 2, "sun_color": "#ffffff"}"##,
+        );
+        let sc = scene(&s, 100, 50).unwrap();
+        assert_eq!(sc.suns[0].elevation_deg, 60.0);
+        assert_eq!(sc.suns[0].azimuth_deg, 90.0);
+        assert_eq!(sc.suns[0].irradiance, Spectrum::splat(2.0));
+        let a = sc.bodies[0].atmosphere.as_ref().unwrap();
+        assert_eq!(a.constituents[0].strength, 2.0);
+        assert_eq!(a.constituents[0].density, DensityProfile::Exponential { scale_height_m: 9000.0 });
+        assert_eq!(a.constituents[1].phase.asymmetry(), Some(Spectrum::splat(0.5)));
+        assert_eq!(a.constituents[2].absorption, Spectrum::ZERO);
+        // The shell keeps its 100 km height on the smaller planet.
+        assert_eq!(sc.bodies[0].radius_m, 3.0e6);
+        assert_eq!(a.bottom_radius, 3.0e6);
+        assert_eq!(a.top_radius, 3.1e6);
+        assert_eq!(sc.bodies[0].albedo, Spectrum::splat(0.5));
+        assert_eq!(sc.render.multiple_scattering, skyscatter::scene::MultipleScatteringMode::Approx);
+        assert_eq!(sc.observer.altitude_m, 1e9);
+        assert_eq!(sc.camera.fov_deg, Some(90.0));
+        assert_eq!(sc.camera.exposure_ev, -1.0);
+    }
+
+    #[test]
+    fn the_writeups_model_exposes_k_r_and_k_m() {
+        let c = controls("seed").unwrap();
+        let falloff = |k: &str| c.iter().find(|c| c.key == k).unwrap();
+        assert!(falloff("ray_falloff").label.ends_with("k_R"));
+        assert!(falloff("mie_falloff").label.ends_with("k_M"));
+        assert_eq!(falloff("ray_falloff").value, Value::from(12.5));
+        let s = state(r#"{"preset": "seed", "ray_falloff": 20, "mie_falloff": 30}"#);
+        let a = scene(&s, 8, 8).unwrap().bodies[0].atmosphere.clone().unwrap();
+        assert_eq!(a.constituents[0].density, DensityProfile::NormalisedExponential { k: 20.0 });
+        assert_eq!(a.constituents[1].density, DensityProfile::NormalisedMie { k: 30.0 });
+    }
+
+    #[test]
+    fn a_colour_keeps_the_constituents_magnitude() {
+        let s = state(r##"{"preset": "earth", "ray_color": "#ff0000"}"##);
+        let a = scene(&s, 8, 8).unwrap().bodies[0].atmosphere.clone().unwrap();
+        assert_eq!(a.constituents[0].scattering, Spectrum::new(33.1e-6, 0.0, 0.0));
+        assert_eq!(colour_hex(Spectrum::new(5.802, 13.558, 33.1)), "#2d68ff");
+    }
+
+    #[test]
+    fn bad_values_name_the_control() {
+        for (json, field) in [
+            (r#"{"sun_el": "high"}"#, "sun_el"),
+            (r#"{"ms": "some"}"#, "multiple_scattering"),
+            (r#"{"ray_color": "blue"}"#, "ray_color"),
+            (r#"{"preset": "venus"}"#, "--preset"),
+        ] {
+            let e = scene(&state(json), 8, 8).unwrap_err().to_string();
+            assert!(e.contains(field), "{json}: {e}");
+        }
+        // Out of the scene's range: the core's validation names the scene field.
+        let e = scene(&state(r#"{"sun_el": 100}"#), 8, 8).unwrap_err().to_string();
+        assert!(e.contains("suns[0].elevation_deg"), "{e}");
+    }
+
+    #[test]
+    fn the_command_line_carries_every_override() {
+        let s = state(r#"{"preset": "mars", "sun_el": 12.5, "ms": "none"}"#);
+        assert_eq!(
+            command_line(&s, 1280, 720).unwrap(),
+            "skyscatter render --preset mars --width 1280 --height 720 \
+             --set 'suns[0].elevation_deg=12.5' --set 'render.multiple_scattering=\"none\"'"
+        );
+    }
+
+    #[test]
+    fn the_picture_centre_looks_along_the_view_direction() {
+        let s = state(r#"{"preset": "earth", "view_el": 30, "view_az": 20, "sun_az": 100}"#);
+        let sc = scene(&s, 101, 51).unwrap();
+        let (el, az) = elevation_azimuth_at(&sc, 50.5, 25.5).unwrap();
+        assert!((el - 30.0).abs() < 1e-9, "{el}");
+        // The view azimuth is measured from the sun's.
+        assert!((az - 120.0).abs() < 1e-9, "{az}");
+    }
+}

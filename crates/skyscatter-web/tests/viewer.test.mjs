@@ -1,0 +1,161 @@
+// Browser tests of the web viewer, served by `skyscatter view`, in headless chromium on
+// SwiftShader. They are the only proof that the shaders compile in a browser: naga accepts some
+// WGSL that Chrome's compiler (Tint) rejects, for instance by uniformity analysis.
+//
+// Software WebGPU takes tens of seconds per frame here, so one page serves every picture test,
+// each test draws as few frames as it can, and pictures are read back at 32 × 18.
+
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { launch, startServer } from './browser.mjs';
+
+const W = 32, H = 18;
+// A frame on SwiftShader with two busy cores: up to a minute or two.
+const FRAME_TIMEOUT = 600_000;
+
+let server, browser, page;
+const consoleErrors = [];
+
+function watch(p) {
+  p.on('console', (m) => { if (m.type() === 'error') consoleErrors.push(m.text()); });
+  p.on('pageerror', (e) => consoleErrors.push(String(e)));
+  p.setDefaultTimeout(FRAME_TIMEOUT);
+}
+
+async function open(query) {
+  const p = await browser.newPage({ viewport: { width: 320, height: 180 } });
+  watch(p);
+  await p.goto(`${server.url}${query}`);
+  await p.waitForFunction(() => window.__skyscatterReady === true || window.__skyscatterUnsupported,
+    null, { timeout: FRAME_TIMEOUT });
+  const unsupported = await p.evaluate(() => window.__skyscatterUnsupported);
+  assert.equal(unsupported, undefined, `WebGPU did not start: ${unsupported}`);
+  // Only `picture` draws from here on: no frame is spent on the animation loop.
+  await p.evaluate(() => window.skyscatter.pause());
+  return p;
+}
+
+// The picture now (drawn and read back in one task), as [r, g, b] per pixel, W × H.
+async function picture(p = page) {
+  const rgba = await p.evaluate(([w, h]) => window.skyscatter.pixels(w, h), [W, H]);
+  const px = [];
+  for (let i = 0; i < rgba.length; i += 4) px.push([rgba[i], rgba[i + 1], rgba[i + 2]]);
+  return px;
+}
+const at = (px, x, y) => px[Math.floor(y * H) * W + Math.floor(x * W)];
+const meanAbsDiff = (a, b) => a.reduce((s, p, i) => s + Math.abs(p[0] - b[i][0]) + Math.abs(p[1] - b[i][1]) + Math.abs(p[2] - b[i][2]), 0) / (3 * a.length);
+
+// Move a control as a user does: the slider's or the number box's own event.
+async function setNumber(key, value) {
+  await page.locator(`[data-key="${key}"] input[type=number]`).fill(String(value));
+  await page.locator(`[data-key="${key}"] input[type=number]`).dispatchEvent('change');
+}
+async function setSlider(key, position) {
+  await page.locator(`[data-key="${key}"] input[type=range]`).evaluate((el, v) => {
+    el.value = v;
+    el.dispatchEvent(new Event('input', { bubbles: true }));
+  }, position);
+}
+async function status() {
+  return page.locator('#status').textContent();
+}
+
+before(async () => {
+  server = await startServer();
+  browser = await launch();
+  page = await open('?preset=earth');
+});
+
+after(async () => {
+  await browser?.close();
+  server?.stop();
+});
+
+test('the page draws a picture that is not blank', async () => {
+  const px = await picture();
+  const lum = px.map((p) => p[0] + p[1] + p[2]);
+  const mean = lum.reduce((a, b) => a + b) / lum.length;
+  const spread = Math.sqrt(lum.reduce((a, b) => a + (b - mean) ** 2, 0) / lum.length);
+  assert.ok(mean > 30, `mean brightness ${mean}`);
+  assert.ok(spread > 5, `brightness spread ${spread}: a flat picture`);
+  assert.equal(await status(), '');
+});
+
+test('with the sun 60° up the zenith is blue (B > R)', async () => {
+  await setSlider('sun_el', 750);  // −30 + 0.75 × 120 = 60°
+  await setNumber('view_el', 90);
+  const state = await page.evaluate(() => window.skyscatter.state());
+  assert.equal(state.sun_el, 60);
+  const [r, g, b] = at(await picture(), 0.5, 0.5);
+  assert.ok(b > r, `zenith ${[r, g, b]}`);
+});
+
+let lowSun;
+test('with the sun 2° up the horizon toward it is warmer (R > B)', async () => {
+  await setNumber('sun_el', 2);
+  await setNumber('view_el', 5);
+  await setNumber('view_az', 0);
+  lowSun = await picture();
+  // Horizontal fov 60°, 16:9: the horizon (5° below the centre) is at y ≈ 0.64; sample 1–2°
+  // above it, 10–15° to the side of the sun so that the disc itself is not in the sample.
+  const [r, g, b] = at(lowSun, 0.36, 0.6);
+  assert.ok(r > b, `horizon toward the sun ${[r, g, b]}`);
+});
+
+test('moving the sun control changes the picture', async () => {
+  await setSlider('sun_el', 400);  // 18°
+  const moved = await picture();
+  const d = meanAbsDiff(lowSun, moved);
+  assert.ok(d > 3, `mean difference ${d} of 255`);
+});
+
+test('a copied URL restores the same picture', async () => {
+  await setNumber('mie_g', 0.6);
+  const url = page.url();
+  assert.match(url, /sun_el=18/);
+  assert.match(url, /mie_g=0\.6/);
+  const here = await picture();
+  const other = await open(url.slice(server.url.length));
+  const there = await picture(other);
+  await other.close();
+  const d = meanAbsDiff(here, there);
+  assert.ok(d < 0.5, `mean difference ${d} of 255`);
+});
+
+test('every preset loads and draws', async () => {
+  const names = await page.locator('#preset option').evaluateAll((os) => os.map((o) => o.value));
+  assert.ok(names.length >= 7, `presets ${names}`);
+  for (const name of names) {
+    await page.locator('#preset').selectOption(name);
+    const px = await picture();
+    assert.equal(await status(), '', `${name}: ${await status()}`);
+    assert.equal((await page.evaluate(() => window.skyscatter.state())).preset, name);
+    const max = Math.max(...px.map((p) => Math.max(...p)));
+    assert.ok(max > 10, `${name}: black picture`);
+  }
+});
+
+test('no console errors', () => {
+  assert.deepEqual(consoleErrors, []);
+});
+
+test('without WebGPU the page says what is missing', async () => {
+  // WebGPU turned off in the browser itself: navigator.gpu is gone.
+  const plain = await launch(['--no-sandbox', '--disable-blink-features=WebGPU']);
+  try {
+    const p = await plain.newPage();
+    await p.goto(server.url);
+    await p.waitForFunction(() => window.__skyscatterUnsupported, null, { timeout: 30_000 });
+    const box = p.locator('#unsupported');
+    assert.ok(await box.isVisible());
+    const text = await box.textContent();
+    assert.match(text, /needs WebGPU/);
+    // Either navigator.gpu is gone or it offers no adapter; the page names which.
+    assert.match(text, /navigator\.gpu|requestAdapter/);
+    assert.match(text, /Chrome/);
+    assert.match(text, /Safari/);
+    assert.match(text, /Firefox/);
+  } finally {
+    await plain.close();
+  }
+});
