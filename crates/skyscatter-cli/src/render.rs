@@ -228,22 +228,31 @@ fn sidecar_json(ctx: &Context, spectral: Option<&SpectralSampling>) -> String {
 
 /// `render --gpu`: the same picture from the GPU renderer, written by the same writers.
 fn run_gpu(scene: Scene, a: &RenderArgs, format: Format, start: Instant) -> Result<(), Error> {
-    if a.spectral.is_some() || a.wavelengths.is_some() {
-        return Err(Error::invalid(
-            "--gpu",
-            "with --spectral/--wavelengths",
-            "the scene's three channels: the GPU renderer has no spectral mode yet",
-        ));
-    }
+    let spectral = match (a.spectral, &a.wavelengths) {
+        (Some(n), _) => Some(SpectralSampling::even(n)?),
+        (None, Some(list)) => Some(SpectralSampling::from_list(list)?),
+        (None, None) => None,
+    };
     let gpu = skyscatter_gpu::Gpu::new()?;
     let mut renderer = skyscatter_gpu::SkyRenderer::new(&gpu.device, &gpu.queue, skyscatter_gpu::bindings::LUT_FORMAT);
-    let image = skyscatter_gpu::headless::render_image(&gpu, &mut renderer, &scene)?;
-    let sun_irradiance = scene.suns.first().map_or(glam::DVec3::ONE, |s| s.irradiance);
-    let tone_map = ToneMap::new(sun_irradiance, scene.camera.exposure_ev);
-    write(&image, tone_map, a, "W m^-2 sr^-1 nm^-1 (per channel, at the channel wavelengths)", image.height)?;
+    let image = match &spectral {
+        None => {
+            let image = skyscatter_gpu::headless::render_image(&gpu, &mut renderer, &scene)?;
+            let sun_irradiance = scene.suns.first().map_or(glam::DVec3::ONE, |s| s.irradiance);
+            let tone_map = ToneMap::new(sun_irradiance, scene.camera.exposure_ev);
+            write(&image, tone_map, a, "W m^-2 sr^-1 nm^-1 (per channel, at the channel wavelengths)", image.height)?;
+            image
+        }
+        Some(sampling) => {
+            let image = skyscatter_gpu::headless::render_spectral(&gpu, &mut renderer, &scene, sampling)?;
+            let tone_map = ToneMap::photometric(a.ev100, scene.camera.exposure_ev);
+            write(&image, tone_map, a, "cd m^-2 (luminance-weighted linear sRGB, D65)", image.height)?;
+            image
+        }
+    };
     let mode = scene.render.multiple_scattering;
     if format == Format::Exr && scene.camera.model == CameraModel::Equirect {
-        write_text(&sidecar_path(&a.output), &sidecar_json(&Context::new(scene)?, None))?;
+        write_text(&sidecar_path(&a.output), &sidecar_json(&Context::new(scene)?, spectral.as_ref()))?;
     }
     let seconds = start.elapsed().as_secs_f64();
     let path_name = image.path.name();
@@ -258,7 +267,7 @@ fn run_gpu(scene: Scene, a: &RenderArgs, format: Format, start: Instant) -> Resu
                 "mode": mode.to_string(),
                 "path": path_name,
                 "gpu": gpu.adapter_name(),
-                "spectral_wavelengths": 0,
+                "spectral_wavelengths": spectral.as_ref().map_or(0, |s| s.wavelengths_nm.len()),
                 "output": a.output.display().to_string(),
             })
         );

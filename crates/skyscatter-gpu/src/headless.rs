@@ -218,6 +218,44 @@ pub fn radiance(
 }
 
 /// A read-back picture is a source of rows for the core's PNG and EXR writers.
+/// A spectral picture: one three-wavelength frame per batch of `sampling`, added up in XYZ on the
+/// host exactly as the CPU's `SpectralRenderer` does, then converted to linear sRGB in cd m⁻².
+pub fn render_spectral(
+    gpu: &Gpu,
+    renderer: &mut SkyRenderer,
+    scene: &Scene,
+    sampling: &skyscatter::spectrum::SpectralSampling,
+) -> Result<Image, Error> {
+    let xyz_weights = sampling.xyz_weights();
+    let mut xyz: Vec<DVec3> = Vec::new();
+    let mut last = None;
+    for batch in sampling.batches() {
+        let batch_scene = skyscatter::spectrum::spectral_scene(scene, batch.map(|i| sampling.wavelengths_nm[i]))?;
+        let frame = render_image(gpu, renderer, &batch_scene)?;
+        if xyz.is_empty() {
+            xyz = vec![DVec3::ZERO; frame.pixels.len()];
+        }
+        for (k, &i) in batch.iter().enumerate() {
+            // A padding wavelength repeated at the end of the last batch counts once.
+            if k == 0 || batch[k] != batch[k - 1] {
+                for (acc, p) in xyz.iter_mut().zip(&frame.pixels) {
+                    *acc += xyz_weights[i] * p[k] as f64;
+                }
+            }
+        }
+        last = Some(frame);
+    }
+    let mut image = last.expect("a sampling has at least one batch");
+    image.pixels = xyz
+        .into_iter()
+        .map(|v| {
+            let c = skyscatter::spectrum::srgb_from_xyz(v);
+            [c.x as f32, c.y as f32, c.z as f32]
+        })
+        .collect();
+    Ok(image)
+}
+
 impl skyscatter::render::RowSource for Image {
     fn size(&self) -> (u32, u32) {
         (self.width, self.height)

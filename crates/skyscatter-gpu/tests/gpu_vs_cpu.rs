@@ -95,3 +95,38 @@ fn earth_ray_march_path() {
     s.render.path = RenderPath::March;
     check("earth-march", &s, Path::RayMarch);
 }
+
+/// Spectral rendering on the GPU: one frame per batch of three wavelengths, combined in XYZ on
+/// the host, against the CPU's `SpectralRenderer` over the march. Same thresholds; the PSNR is
+/// taken on the photometric tone map the spectral pictures use (EV100 13).
+#[test]
+fn spectral_earth_matches_cpu() {
+    use skyscatter::compare::compare_images;
+    use skyscatter::render::{SpectralRenderer, ToneMap};
+    use skyscatter::spectrum::{spectral_scene, SpectralSampling};
+    let Some(h) = harness("spectral_earth_matches_cpu") else { return };
+    let mut s = scene("earth", 128, 72);
+    s.suns[0].elevation_deg = 30.0;
+    s.camera.view_elevation_deg = 20.0;
+    let sampling = SpectralSampling::even(6).unwrap();
+    let gpu = {
+        let mut renderer = h.renderer.lock().unwrap_or_else(|e| e.into_inner());
+        skyscatter_gpu::headless::render_spectral(&h.gpu, &mut renderer, &s, &sampling).unwrap()
+    };
+    let mut reference = s.clone();
+    reference.render.path = RenderPath::March;
+    let contexts: Vec<skyscatter::Context> = sampling
+        .batches()
+        .iter()
+        .map(|b| {
+            skyscatter::Context::new(spectral_scene(&reference, b.map(|i| sampling.wavelengths_nm[i])).unwrap())
+                .unwrap()
+        })
+        .collect();
+    let cpu = SpectralRenderer::new(&contexts, &sampling).unwrap();
+    let expected =
+        skyscatter::render::RowSource::render_rows(&cpu, 0, 72, &std::sync::atomic::AtomicBool::new(false)).unwrap();
+    let d = compare_images(&gpu.pixels, &expected, ToneMap::photometric(13.0, 0.0), 0.01);
+    eprintln!("spectral earth: PSNR {:.1} dB, mean relative error {:.3} %", d.psnr_db, d.mean_relative_error * 100.0);
+    assert!(d.psnr_db >= MIN_PSNR_DB && d.mean_relative_error <= MAX_MEAN_RELATIVE_ERROR, "{d:?}");
+}
