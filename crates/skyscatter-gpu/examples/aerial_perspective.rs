@@ -57,11 +57,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         format: wgpu::TextureFormat::Depth32Float,
         ..color_descriptor_like(w, h)
     });
-    let module = gpu.device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some("geometry"), source: wgpu::ShaderSource::Wgsl(GEOMETRY.into()) });
+    let module = gpu.device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("geometry"),
+        source: wgpu::ShaderSource::Wgsl(GEOMETRY.into()),
+    });
     let pipeline = gpu.device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some("geometry"),
         layout: None,
-        vertex: wgpu::VertexState { module: &module, entry_point: Some("vs"), compilation_options: Default::default(), buffers: &[] },
+        vertex: wgpu::VertexState {
+            module: &module,
+            entry_point: Some("vs"),
+            compilation_options: Default::default(),
+            buffers: &[],
+        },
         fragment: Some(wgpu::FragmentState {
             module: &module,
             entry_point: Some("fs"),
@@ -92,7 +100,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 view: &color_view,
                 depth_slice: None,
                 resolve_target: None,
-                ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT), store: wgpu::StoreOp::Store },
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                    store: wgpu::StoreOp::Store,
+                },
             })],
             depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                 view: &depth_view,
@@ -107,7 +118,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // The sky (every table rebuilt) and then the aerial perspective over the application's
     // geometry, in the application's encoder.
     sky.record(&mut encoder, &sky_picture.create_view(&Default::default()));
-    sky.record_aerial_perspective(&mut encoder, &color_view, &depth_view, &lit.create_view(&Default::default()), (w, h));
+    sky.record_aerial_perspective(
+        &mut encoder,
+        &color_view,
+        &depth_view,
+        &lit.create_view(&Default::default()),
+        (w, h),
+    );
     gpu.queue.submit([encoder.finish()]);
 
     // Composite on the host for the picture: geometry where it was drawn, sky elsewhere.

@@ -106,5 +106,11 @@ pub fn time_frames(gpu: &Gpu, renderer: &mut SkyRenderer, scene: &Scene, frames:
         }
     }
     let passes = passes.into_iter().zip(per_pass).map(|(p, v)| (p, median(v))).collect();
-    Ok(PathTimings { path, passes, frame_ms: median(whole), host_frame_ms: median(host), gpu_timestamps: query_set.is_some() })
+    Ok(PathTimings {
+        path,
+        passes,
+        frame_ms: median(whole),
+        host_frame_ms: median(host),
+        gpu_timestamps: query_set.is_some(),
+    })
 }

@@ -273,7 +273,11 @@ pub fn validate_for_gpu(scene: &Scene, lights: &[LightSource]) -> Result<(), Err
     match scene.render.multiple_scattering {
         MultipleScatteringMode::None | MultipleScatteringMode::Approx | MultipleScatteringMode::Lut => {}
         other => {
-            return Err(Error::invalid("render.multiple_scattering", other, "none, approx or lut with --gpu (the GPU has no other mode)"));
+            return Err(Error::invalid(
+                "render.multiple_scattering",
+                other,
+                "none, approx or lut with --gpu (the GPU has no other mode)",
+            ));
         }
     }
     if lights.len() > MAX_LIGHTS {

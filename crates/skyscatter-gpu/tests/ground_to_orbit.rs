@@ -45,7 +45,10 @@ fn lut_and_ray_march_meet_at_the_top_of_the_atmosphere() {
     let above = h.render(&view_at(top + 10.0));
     assert_eq!((below.path, above.path), (Path::Lut, Path::RayMarch));
     let (a, b) = (mean_radiance(&below.pixels), mean_radiance(&above.pixels));
-    eprintln!("mean radiance 10 m below the top {a:.6e} (LUT path), 10 m above {b:.6e} (ray march): {:.3} %", (b / a - 1.0) * 100.0);
+    eprintln!(
+        "mean radiance 10 m below the top {a:.6e} (LUT path), 10 m above {b:.6e} (ray march): {:.3} %",
+        (b / a - 1.0) * 100.0
+    );
     assert!((b / a - 1.0).abs() <= 0.01, "LUT path {a:.6e} vs ray march {b:.6e} across the top of the atmosphere");
 }
 

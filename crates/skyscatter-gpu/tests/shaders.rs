@@ -8,7 +8,8 @@ use skyscatter_gpu::shaders::{assemble, Pass, MODULES};
 use skyscatter_gpu::uniforms::host_layouts;
 
 fn parse_and_validate(name: &str, source: &str) -> (naga::Module, naga::valid::ModuleInfo) {
-    let module = naga::front::wgsl::parse_str(source).unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(source)));
+    let module =
+        naga::front::wgsl::parse_str(source).unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(source)));
     let info = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::default())
         .validate(&module)
         .unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(source)));
@@ -25,7 +26,12 @@ fn every_wgsl_file_parses_and_validates() {
     for pass in Pass::ALL {
         for format in [wgpu::TextureFormat::Rgba32Float, wgpu::TextureFormat::Rgba16Float] {
             let (module, _) = parse_and_validate(pass.label(), &pass.source(format));
-            assert!(module.entry_points.iter().any(|e| e.name == pass.entry_point()), "{}: no entry point {}", pass.label(), pass.entry_point());
+            assert!(
+                module.entry_points.iter().any(|e| e.name == pass.entry_point()),
+                "{}: no entry point {}",
+                pass.label(),
+                pass.entry_point()
+            );
         }
     }
 }
@@ -52,11 +58,19 @@ fn bindings_and_workgroup_sizes_match_the_host() {
         let expected: Vec<Resource> = pass.resources();
         assert_eq!(bound.len(), expected.len(), "{}: {bound:?}", pass.label());
         for r in expected {
-            assert!(bound.iter().any(|(n, g, b)| n == r.wgsl_name() && *g == 0 && *b == r.binding()), "{}: {:?} not at binding {}", pass.label(), r, r.binding());
+            assert!(
+                bound.iter().any(|(n, g, b)| n == r.wgsl_name() && *g == 0 && *b == r.binding()),
+                "{}: {:?} not at binding {}",
+                pass.label(),
+                r,
+                r.binding()
+            );
         }
         let entry = module.entry_points.iter().find(|e| e.name == pass.entry_point()).unwrap();
         let expected_size = match pass {
-            Pass::GroundIrradianceSingle | Pass::GroundIrradianceMultiple => [(GROUND_IRRADIANCE_MU_SAMPLES * GROUND_IRRADIANCE_PHI_SAMPLES) as u32, 1, 1],
+            Pass::GroundIrradianceSingle | Pass::GroundIrradianceMultiple => {
+                [(GROUND_IRRADIANCE_MU_SAMPLES * GROUND_IRRADIANCE_PHI_SAMPLES) as u32, 1, 1]
+            }
             Pass::MultipleScatteringLut => [(MS_SPHERE_MU_SAMPLES * MS_SPHERE_PHI_SAMPLES) as u32, 1, 1],
             Pass::RadianceRays => [WORKGROUP_SIZE_1D, 1, 1],
             _ => [WORKGROUP_SIZE_2D, WORKGROUP_SIZE_2D, 1],
@@ -70,7 +84,11 @@ fn generated_constants_equal_the_rust_values() {
     let source = assemble("types", &[], wgpu::TextureFormat::Rgba32Float);
     let (module, _) = parse_and_validate("constants", &source);
     for (name, value) in shared_constants() {
-        let (_, c) = module.constants.iter().find(|(_, c)| c.name.as_deref() == Some(name)).unwrap_or_else(|| panic!("{name} missing"));
+        let (_, c) = module
+            .constants
+            .iter()
+            .find(|(_, c)| c.name.as_deref() == Some(name))
+            .unwrap_or_else(|| panic!("{name} missing"));
         let literal = match module.global_expressions[c.init] {
             naga::Expression::Literal(l) => l,
             ref e => panic!("{name}: {e:?}"),
@@ -90,11 +108,18 @@ fn uniform_layouts_match_naga() {
     let mut layouter = naga::proc::Layouter::default();
     layouter.update(module.to_ctx()).unwrap();
     for (name, size, members) in host_layouts() {
-        let (handle, ty) = module.types.iter().find(|(_, t)| t.name.as_deref() == Some(name)).unwrap_or_else(|| panic!("WGSL struct {name} missing"));
-        let naga::TypeInner::Struct { members: wgsl_members, span } = &ty.inner else { panic!("{name} is not a struct") };
+        let (handle, ty) = module
+            .types
+            .iter()
+            .find(|(_, t)| t.name.as_deref() == Some(name))
+            .unwrap_or_else(|| panic!("WGSL struct {name} missing"));
+        let naga::TypeInner::Struct { members: wgsl_members, span } = &ty.inner else {
+            panic!("{name} is not a struct")
+        };
         assert_eq!(*span as usize, size, "{name}: WGSL size {span}, Rust size {size}");
         assert_eq!(layouter[handle].size as usize, size, "{name}");
-        let wgsl: Vec<(String, usize)> = wgsl_members.iter().map(|m| (m.name.clone().unwrap_or_default(), m.offset as usize)).collect();
+        let wgsl: Vec<(String, usize)> =
+            wgsl_members.iter().map(|m| (m.name.clone().unwrap_or_default(), m.offset as usize)).collect();
         let rust: Vec<(String, usize)> = members.iter().map(|(n, o)| (n.to_string(), *o)).collect();
         assert_eq!(wgsl, rust, "{name}: member names and offsets (WGSL left, Rust right)");
     }

@@ -27,7 +27,9 @@ pub fn harness(test: &str) -> Option<&'static Harness> {
     }
     static HARNESS: OnceLock<Harness> = OnceLock::new();
     Some(HARNESS.get_or_init(|| {
-        let gpu = Gpu::new().unwrap_or_else(|e| panic!("{e}; set SKYSCATTER_SKIP_GPU_TESTS=1 to skip the GPU tests on a machine without one"));
+        let gpu = Gpu::new().unwrap_or_else(|e| {
+            panic!("{e}; set SKYSCATTER_SKIP_GPU_TESTS=1 to skip the GPU tests on a machine without one")
+        });
         eprintln!("GPU tests on {}", gpu.adapter_name());
         let renderer = SkyRenderer::new(&gpu.device, &gpu.queue, wgpu::TextureFormat::Rgba32Float);
         Harness { gpu, renderer: Mutex::new(renderer) }
@@ -69,7 +71,14 @@ pub fn failure_dir() -> std::path::PathBuf {
 
 /// Compare `actual` with `expected`; on failure write actual, expected and difference pictures
 /// into target/test-failures and panic with the numbers.
-pub fn assert_close(name: &str, scene: &Scene, actual: &[[f32; 3]], expected: &[[f32; 3]], min_psnr_db: f64, max_mean_relative_error: f64) -> ImageDifference {
+pub fn assert_close(
+    name: &str,
+    scene: &Scene,
+    actual: &[[f32; 3]],
+    expected: &[[f32; 3]],
+    min_psnr_db: f64,
+    max_mean_relative_error: f64,
+) -> ImageDifference {
     let tone = tone_map(scene);
     let d = compare_images(actual, expected, tone, 0.01);
     eprintln!(
@@ -79,7 +88,8 @@ pub fn assert_close(name: &str, scene: &Scene, actual: &[[f32; 3]], expected: &[
         d.bright_pixels
     );
     if !(d.psnr_db >= min_psnr_db && d.mean_relative_error <= max_mean_relative_error) {
-        let paths = write_failure_images(&failure_dir(), name, scene.camera.width, scene.camera.height, actual, expected, tone);
+        let paths =
+            write_failure_images(&failure_dir(), name, scene.camera.width, scene.camera.height, actual, expected, tone);
         panic!(
             "{name}: PSNR {:.2} dB (floor {min_psnr_db}), mean relative error {:.4} (ceiling {max_mean_relative_error}) over {} pixels; wrote {paths:?}",
             d.psnr_db, d.mean_relative_error, d.bright_pixels
