@@ -211,6 +211,10 @@ pub struct ValidateArgs {
     /// Only this many directions per case, chosen by a fixed seed (all directions by default).
     #[arg(long)]
     pub subset: Option<usize>,
+    /// Sample the rays with the GPU renderer. The reference mode then takes its single
+    /// scattering from the GPU and its higher orders from the CPU path tracer.
+    #[arg(long)]
+    pub gpu: bool,
     #[arg(long)]
     pub quiet: bool,
 }

@@ -173,10 +173,10 @@ pub fn sample(ctx: &Context, rays: &[(Position, Direction)], quiet: bool) -> Res
 
 /// `radiance --gpu`: the rays sampled by the GPU renderer's ray-query pass (one device for every
 /// batch of wavelengths).
-struct GpuSampler(Option<(skyscatter_gpu::Gpu, skyscatter_gpu::SkyRenderer)>);
+pub struct GpuSampler(pub Option<(skyscatter_gpu::Gpu, skyscatter_gpu::SkyRenderer)>);
 
 impl GpuSampler {
-    fn sample(&mut self, ctx: &Context, rays: &[(Position, Direction)]) -> Result<Vec<Spectrum>, Error> {
+    pub fn sample(&mut self, ctx: &Context, rays: &[(Position, Direction)]) -> Result<Vec<Spectrum>, Error> {
         if self.0.is_none() {
             let gpu = skyscatter_gpu::Gpu::new()?;
             let renderer =

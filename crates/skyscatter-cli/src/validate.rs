@@ -27,6 +27,8 @@ fn bounds(mode: MultipleScatteringMode) -> Option<(f64, f64)> {
 /// One mode's results.
 pub struct ModeResult {
     pub mode: MultipleScatteringMode,
+    /// "CPU" or "GPU".
+    pub device: &'static str,
     pub model: Vec<f64>,
     pub seconds: f64,
 }
@@ -76,20 +78,24 @@ pub fn run(a: ValidateArgs) -> Result<(), Error> {
         None => (0..rows.len()).collect(),
     };
     let mut results = Vec::new();
+    let mut gpu = crate::radiance::GpuSampler(None);
     for &m in &a.modes {
         let mode: MultipleScatteringMode = m.into();
         let bar = progress_bar(4, a.quiet, &format!("validate {mode}"));
         let start = Instant::now();
         let model = evaluate(&rows, &selection, mode, |scene, rays| {
-            let v = cpu_radiance(scene, rays);
+            let v = if a.gpu { gpu_radiance(&mut gpu, scene, rays) } else { cpu_radiance(scene, rays) };
             bar.inc(1);
             v
         })?;
         bar.finish_and_clear();
-        results.push(ModeResult { mode, model, seconds: start.elapsed().as_secs_f64() });
+        results.push(ModeResult { mode, device: if a.gpu { "GPU" } else { "CPU" }, model, seconds: start.elapsed().as_secs_f64() });
     }
     let (direct_max, direct_rows) = direct_error(&disort)?;
-    let text = summary(&rows, &results, direct_max, direct_rows);
+    let mut text = summary(&rows, &results, direct_max, direct_rows);
+    if let Some(n) = a.subset {
+        text.insert_str(0, &format!("Directions: a fixed seeded subset of {n} per case (sensor, set, sun zenith), all three wavelengths.\n\n"));
+    }
     print!("{text}");
     if let Some(report) = &a.report {
         write_report(report, &rows, &results, &text)?;
@@ -109,6 +115,28 @@ pub fn run(a: ValidateArgs) -> Result<(), Error> {
     Ok(())
 }
 
+/// The GPU model: the ray-query pass of the GPU renderer. In the reference mode the GPU gives
+/// the deterministic part (single scattering, direct sun on the ground) and the CPU path tracer
+/// adds every higher order, as `Context::radiance` does on the CPU.
+fn gpu_radiance(gpu: &mut crate::radiance::GpuSampler, scene: skyscatter::Scene, rays: &[(Position, Direction)]) -> Result<Vec<glam::DVec3>, Error> {
+    use rayon::prelude::*;
+    if scene.render.multiple_scattering != MultipleScatteringMode::Reference {
+        return gpu.sample(&skyscatter::Context::new(scene)?, rays);
+    }
+    let mut single = scene.clone();
+    single.render.multiple_scattering = MultipleScatteringMode::None;
+    let deterministic = gpu.sample(&skyscatter::Context::new(single)?, rays)?;
+    let ctx = skyscatter::Context::new(scene)?;
+    Ok(rays
+        .par_iter()
+        .zip(deterministic)
+        .map(|(&(o, d), l1)| {
+            let e = ctx.multiple_scattering_reference(ctx.snap_to_surface(o), d, l1, &ctx.reference);
+            l1 + glam::DVec3::new(e[0].mean, e[1].mean, e[2].mean)
+        })
+        .collect())
+}
+
 /// The text tables: per case, per file and overall, per mode.
 fn summary(rows: &[Row], results: &[ModeResult], direct_max: f64, direct_rows: usize) -> String {
     let mut keys: Vec<CaseKey> = Vec::new();
@@ -123,7 +151,7 @@ fn summary(rows: &[Row], results: &[ModeResult], direct_max: f64, direct_rows: u
         "Relative error e = L/L_ref − 1 over view zenith ≤ 60° (ground) and nadir ≤ 50° (top), ≥ 3° from the sun.\n"
     );
     for r in results {
-        let _ = writeln!(s, "mode {} ({:.1} s)", r.mode, r.seconds);
+        let _ = writeln!(s, "mode {} on the {} ({:.1} s)", r.mode, r.device, r.seconds);
         let _ = writeln!(s, "| file | set | λ nm | θ0 | bias | RMS | max | n |");
         let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
         for k in &keys {
@@ -180,8 +208,10 @@ fn summary(rows: &[Row], results: &[ModeResult], direct_max: f64, direct_rows: u
 fn write_report(path: &Path, rows: &[Row], results: &[ModeResult], summary: &str) -> Result<(), Error> {
     let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     std::fs::create_dir_all(dir).map_err(|e| Error::Io { path: dir.display().to_string(), source: e })?;
+    // Plots of a GPU run get their own names, so both reports can sit in one folder.
+    let prefix = if results.iter().any(|r| r.device == "GPU") { "gpu-" } else { "" };
     let mut md = String::new();
-    let _ = writeln!(md, "# Validation against CDISORT\n");
+    let _ = writeln!(md, "# Validation against CDISORT{}\n", if prefix.is_empty() { "" } else { ", on the GPU" });
     let _ = writeln!(md, "Written by `skyscatter validate --report {}`. The reference is the CDISORT (DISORT 4) solution of `shared/reference/disort/`: pseudo-spherical, 32 streams, 200 layers, for the `earth-reference` atmosphere (Rayleigh, HG g = 0.8 aerosol, ozone), ground albedo 0 (set A) or 0.3 (set B), unit solar irradiance, diffuse radiance only.\n", path.display());
     let _ = writeln!(md, "## Summary\n\n{summary}");
     let _ = writeln!(md, "{}", EXPLANATION);
@@ -189,7 +219,7 @@ fn write_report(path: &Path, rows: &[Row], results: &[ModeResult], summary: &str
     for sensor in [Sensor::Ground, Sensor::TopOfAtmosphere] {
         for set in ['A', 'B'] {
             for t0 in [30.0, 60.0] {
-                let name = format!("principal-{}-{set}-{t0}.svg", sensor.name());
+                let name = format!("{prefix}principal-{}-{set}-{t0}.svg", sensor.name());
                 let svg = principal_plane_svg(rows, results, sensor, set, t0);
                 std::fs::write(dir.join(&name), svg).map_err(|e| Error::Io { path: name.clone(), source: e })?;
                 let _ = writeln!(md, "![{} set {set} θ0 {t0}°]({name})", sensor.name());
@@ -201,7 +231,7 @@ fn write_report(path: &Path, rows: &[Row], results: &[ModeResult], summary: &str
         for sensor in [Sensor::Ground, Sensor::TopOfAtmosphere] {
             for set in ['A', 'B'] {
                 for t0 in [30.0, 60.0] {
-                    let name = format!("errors-{}-{}-{set}-{t0}.svg", r.mode, sensor.name());
+                    let name = format!("{prefix}errors-{}-{}-{set}-{t0}.svg", r.mode, sensor.name());
                     let svg = error_map_svg(
                         rows,
                         &r.model,
