@@ -89,7 +89,12 @@ pub fn run(a: ValidateArgs) -> Result<(), Error> {
             v
         })?;
         bar.finish_and_clear();
-        results.push(ModeResult { mode, device: if a.gpu { "GPU" } else { "CPU" }, model, seconds: start.elapsed().as_secs_f64() });
+        results.push(ModeResult {
+            mode,
+            device: if a.gpu { "GPU" } else { "CPU" },
+            model,
+            seconds: start.elapsed().as_secs_f64(),
+        });
     }
     let (direct_max, direct_rows) = direct_error(&disort)?;
     let mut text = summary(&rows, &results, direct_max, direct_rows);
@@ -118,13 +123,19 @@ pub fn run(a: ValidateArgs) -> Result<(), Error> {
 /// The GPU model: the ray-query pass of the GPU renderer. In the reference mode the GPU gives
 /// the deterministic part (single scattering, direct sun on the ground) and the CPU path tracer
 /// adds every higher order, as `Context::radiance` does on the CPU.
-fn gpu_radiance(gpu: &mut crate::radiance::GpuSampler, scene: skyscatter::Scene, rays: &[(Position, Direction)]) -> Result<Vec<glam::DVec3>, Error> {
+fn gpu_radiance(
+    gpu: &mut crate::radiance::GpuSampler,
+    scene: skyscatter::Scene,
+    rays: &[(Position, Direction)],
+) -> Result<Vec<glam::DVec3>, Error> {
     use rayon::prelude::*;
     if scene.render.multiple_scattering != MultipleScatteringMode::Reference {
         return gpu.sample(&skyscatter::Context::new(scene)?, rays);
     }
     let mut single = scene.clone();
     single.render.multiple_scattering = MultipleScatteringMode::None;
+    // The path tracer gathers the sky's light on the ground: leave the table's out.
+    single.render.ground_sky_irradiance = false;
     let deterministic = gpu.sample(&skyscatter::Context::new(single)?, rays)?;
     let ctx = skyscatter::Context::new(scene)?;
     Ok(rays

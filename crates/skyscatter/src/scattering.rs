@@ -293,7 +293,9 @@ impl Context {
             }
             if let Some(tables) = &self.tables[i] {
                 // In the reference mode the path tracer gathers the sky's light on the ground.
-                if self.scene.render.multiple_scattering != MultipleScatteringMode::Reference {
+                if self.scene.render.ground_sky_irradiance
+                    && self.scene.render.multiple_scattering != MultipleScatteringMode::Reference
+                {
                     received += tables.ground_sky_irradiance(cos);
                 }
             }

@@ -242,6 +242,10 @@ pub struct RenderSettings {
     /// Light transmittance by exact march at every sample instead of the transmittance LUT.
     #[serde(default)]
     pub exact_transmittance: bool,
+    /// Light the ground with the sky's diffuse irradiance from the precomputed table (as well as
+    /// the direct sun). The reference mode gathers that light by path tracing instead.
+    #[serde(default = "yes")]
+    pub ground_sky_irradiance: bool,
 }
 
 fn default_view_steps() -> u32 {

@@ -113,7 +113,7 @@ fn surface_radiance(i: u32, q_in: Position) -> Spectrum {
         if (cos_s > 0.0) {
             received += body_light_transmittance(i, use_tables, q, omega_s, light.direction.w) * cos_s;
         }
-        if (body.has_atmosphere != 0u) {
+        if (body.has_atmosphere != 0u && scene.ground_sky_irradiance != 0u) {
             received += ground_sky_irradiance(i, cos_s);
         }
         e += received * others * light.irradiance.xyz;

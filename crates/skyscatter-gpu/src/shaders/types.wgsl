@@ -139,7 +139,7 @@ struct SceneUniforms {
     sun_disc: u32,
     exact_transmittance: u32,
     ray_count: u32,
-    pad0: u32,
+    ground_sky_irradiance: u32,
     bodies: array<Body, MAX_BODIES>,
     lights: array<Light, MAX_LIGHTS>,
 }
