@@ -50,8 +50,21 @@ fn bad_input_is_one_clear_line_and_exit_2() {
     std::fs::write(&rays, "ox,oy,oz,dx,dz\n0,0,6360000,0,1\n").unwrap();
     assert_rejected(&["radiance", "--rays", rays.to_str().unwrap()], &["dy", "missing"]);
     assert_rejected(
-        &["radiance", "--rays", rays.to_str().unwrap(), "--wavelengths", "500,600,700"],
-        &["--wavelengths", "680"],
+        &["radiance", "--rays", rays.to_str().unwrap(), "--wavelengths", "300,600,700"],
+        &["--wavelengths", "300", "[360, 830]"],
+    );
+    let good_rays = dir.path().join("good.csv");
+    std::fs::write(
+        &good_rays,
+        "ox,oy,oz,dx,dy,dz
+0,0,3389500,0,0,1
+",
+    )
+    .unwrap();
+    // Mars' air has no spectral model: arbitrary wavelengths name the field that is missing.
+    assert_rejected(
+        &["radiance", "--preset", "mars", "--rays", good_rays.to_str().unwrap(), "--wavelengths", "500"],
+        &["spectral", "rayleigh"],
     );
     assert!(!out.exists(), "a rejected render wrote its output");
 }
