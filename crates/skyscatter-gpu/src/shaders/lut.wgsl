@@ -125,22 +125,36 @@ fn mu_cos_phi_from_sky_view_uv(bottom_radius: Length, r: Length, u: Number, v: N
     return vec2<f32>(cos(theta), 1.0 - 2.0 * x * x);
 }
 
+/// The four texels and weights of `Table2::sample_clamped`: texel i's centre at (i + ½)/size,
+/// clamp to the edge, rows restricted to [row0, row1].
+struct BilinearTaps {
+    lo: vec2<u32>,
+    hi: vec2<u32>,
+    f: vec2<f32>,
+}
+
+fn bilinear_taps(uv: vec2<f32>, size: vec2<u32>, row0: u32, row1: u32) -> BilinearTaps {
+    let x = clamp(uv.x * f32(size.x) - 0.5, 0.0, f32(size.x - 1u));
+    let y = clamp(uv.y * f32(size.y) - 0.5, f32(row0), f32(row1));
+    let lo = vec2<u32>(u32(floor(x)), u32(floor(y)));
+    let hi = vec2<u32>(min(lo.x + 1u, size.x - 1u), min(lo.y + 1u, row1));
+    return BilinearTaps(lo, hi, vec2<f32>(x - f32(lo.x), y - f32(lo.y)));
+}
+
+/// Bilinear blend of the texels at (lo.x, lo.y), (hi.x, lo.y), (lo.x, hi.y), (hi.x, hi.y).
+fn bilinear_mix(a: Spectrum, b: Spectrum, c: Spectrum, d: Spectrum, f: vec2<f32>) -> Spectrum {
+    return (a * (1.0 - f.x) + b * f.x) * (1.0 - f.y) + (c * (1.0 - f.x) + d * f.x) * f.y;
+}
+
 /// `Table2::sample_clamped` on one layer of a 2-D table: bilinear by hand, with clamp-to-edge
 /// and the rows interpolated between restricted to [row0, row1]. By hand rather than by the
 /// sampler because Rgba32Float is not filterable everywhere (WebGPU's `float32-filterable` is
 /// optional) and because hardware filtering keeps only 8 bits of the weights.
 fn sample_table(table: texture_2d_array<f32>, layer: u32, uv: vec2<f32>, size: vec2<u32>, row0: u32, row1: u32) -> Spectrum {
-    let x = clamp(uv.x * f32(size.x) - 0.5, 0.0, f32(size.x - 1u));
-    let y = clamp(uv.y * f32(size.y) - 0.5, f32(row0), f32(row1));
-    let x0 = u32(floor(x));
-    let y0 = u32(floor(y));
-    let x1 = min(x0 + 1u, size.x - 1u);
-    let y1 = min(y0 + 1u, row1);
-    let fx = x - f32(x0);
-    let fy = y - f32(y0);
-    let a = textureLoad(table, vec2<u32>(x0, y0), layer, 0).xyz;
-    let b = textureLoad(table, vec2<u32>(x1, y0), layer, 0).xyz;
-    let c = textureLoad(table, vec2<u32>(x0, y1), layer, 0).xyz;
-    let d = textureLoad(table, vec2<u32>(x1, y1), layer, 0).xyz;
-    return (a * (1.0 - fx) + b * fx) * (1.0 - fy) + (c * (1.0 - fx) + d * fx) * fy;
+    let t = bilinear_taps(uv, size, row0, row1);
+    let a = textureLoad(table, t.lo, layer, 0).xyz;
+    let b = textureLoad(table, vec2<u32>(t.hi.x, t.lo.y), layer, 0).xyz;
+    let c = textureLoad(table, vec2<u32>(t.lo.x, t.hi.y), layer, 0).xyz;
+    let d = textureLoad(table, t.hi, layer, 0).xyz;
+    return bilinear_mix(a, b, c, d, t.f);
 }

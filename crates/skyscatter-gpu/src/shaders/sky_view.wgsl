@@ -3,20 +3,12 @@
 
 /// Bilinear in the sky-view LUT with the rows restricted to [row0, row1].
 fn sample_sky_view(uv: vec2<f32>, row0: u32, row1: u32) -> Spectrum {
-    let size = sky_view_size();
-    let x = clamp(uv.x * f32(size.x) - 0.5, 0.0, f32(size.x - 1u));
-    let y = clamp(uv.y * f32(size.y) - 0.5, f32(row0), f32(row1));
-    let x0 = u32(floor(x));
-    let y0 = u32(floor(y));
-    let x1 = min(x0 + 1u, size.x - 1u);
-    let y1 = min(y0 + 1u, row1);
-    let fx = x - f32(x0);
-    let fy = y - f32(y0);
-    let a = textureLoad(sky_view_lut, vec2<u32>(x0, y0), 0).xyz;
-    let b = textureLoad(sky_view_lut, vec2<u32>(x1, y0), 0).xyz;
-    let c = textureLoad(sky_view_lut, vec2<u32>(x0, y1), 0).xyz;
-    let d = textureLoad(sky_view_lut, vec2<u32>(x1, y1), 0).xyz;
-    return (a * (1.0 - fx) + b * fx) * (1.0 - fy) + (c * (1.0 - fx) + d * fx) * fy;
+    let t = bilinear_taps(uv, sky_view_size(), row0, row1);
+    let a = textureLoad(sky_view_lut, t.lo, 0).xyz;
+    let b = textureLoad(sky_view_lut, vec2<u32>(t.hi.x, t.lo.y), 0).xyz;
+    let c = textureLoad(sky_view_lut, vec2<u32>(t.lo.x, t.hi.y), 0).xyz;
+    let d = textureLoad(sky_view_lut, t.hi, 0).xyz;
+    return bilinear_mix(a, b, c, d, t.f);
 }
 
 /// `SkyView::radiance`: the table's in-scattering, the ground seen through the transmittance
