@@ -251,14 +251,7 @@ impl SkyRenderer {
             depth: DepthProjection::default(),
             frame: None,
         };
-        for pass in [
-            Pass::TransmittanceLut,
-            Pass::GroundIrradianceSingle,
-            Pass::MultipleScatteringLut,
-            Pass::GroundIrradianceMultiple,
-            Pass::SkyViewLut,
-            Pass::AerialPerspectiveLut,
-        ] {
+        for pass in Pass::ATMOSPHERE_TABLES.into_iter().chain([Pass::SkyViewLut, Pass::AerialPerspectiveLut]) {
             let group = renderer.bind_group(pass, &[]);
             renderer.table_groups.insert(pass, group);
         }
@@ -372,12 +365,7 @@ impl SkyRenderer {
 
     /// The passes `record` records for the prepared frame, in order.
     pub fn passes(&self) -> Vec<Pass> {
-        let mut passes = vec![
-            Pass::TransmittanceLut,
-            Pass::GroundIrradianceSingle,
-            Pass::MultipleScatteringLut,
-            Pass::GroundIrradianceMultiple,
-        ];
+        let mut passes = Pass::ATMOSPHERE_TABLES.to_vec();
         match self.path() {
             Some(Path::Lut) => passes.extend([Pass::SkyViewLut, Pass::AerialPerspectiveLut, Pass::RenderSkyView]),
             _ => passes.push(Pass::RenderMarch),
@@ -519,12 +507,7 @@ impl SkyRenderer {
         out: &wgpu::Buffer,
     ) {
         let frame = *self.frame();
-        for pass in [
-            Pass::TransmittanceLut,
-            Pass::GroundIrradianceSingle,
-            Pass::MultipleScatteringLut,
-            Pass::GroundIrradianceMultiple,
-        ] {
+        for pass in Pass::ATMOSPHERE_TABLES {
             self.dispatch(encoder, pass, &self.table_groups[&pass], self.workgroups(pass, &frame), None);
         }
         let group = self.bind_group(

@@ -129,6 +129,16 @@ pub enum Pass {
 }
 
 impl Pass {
+    /// The tables of one atmosphere, in the order `AtmosphereTables::build` computes them: sky
+    /// irradiance from single scattering, then the MS LUT lit by sun and sky, then sky irradiance
+    /// again with multiple scattering.
+    pub const ATMOSPHERE_TABLES: [Pass; 4] = [
+        Pass::TransmittanceLut,
+        Pass::GroundIrradianceSingle,
+        Pass::MultipleScatteringLut,
+        Pass::GroundIrradianceMultiple,
+    ];
+
     pub const ALL: [Pass; 10] = [
         Pass::TransmittanceLut,
         Pass::GroundIrradianceSingle,
