@@ -94,58 +94,68 @@ pub fn run(a: BenchArgs) -> Result<(), Error> {
 /// `bench --gpu`: per-pass GPU timestamps and whole 1920×1080 frames (every table rebuilt each
 /// frame) on both paths of the GPU renderer, on the `earth` preset.
 fn run_gpu(a: &BenchArgs) -> Result<(), Error> {
-    use skyscatter_gpu::bench::{bench_scene, time_frames};
+    use skyscatter_gpu::bench::{bench_scene, time_frames, PathTimings};
     use skyscatter_gpu::Path;
-    let (width, height) = (1920, 1080);
+    let (width, height) = (a.width, a.height);
     let gpu = skyscatter_gpu::Gpu::new()?;
     let mut renderer = skyscatter_gpu::SkyRenderer::new(&gpu.device, &gpu.queue, skyscatter_gpu::bindings::LUT_FORMAT);
     let lut_frames = a.frames.max(1);
     let march_frames = (a.frames / 10).max(1);
-    let lut = time_frames(&gpu, &mut renderer, &bench_scene(Path::Lut, width, height)?, lut_frames)?;
-    let march = time_frames(&gpu, &mut renderer, &bench_scene(Path::RayMarch, width, height)?, march_frames)?;
-    let passes = |t: &skyscatter_gpu::bench::PathTimings| {
-        serde_json::Value::Object(
-            t.passes.iter().map(|(p, ms)| (p.label().to_string(), serde_json::json!(ms))).collect(),
-        )
+    let lut = time_frames(&gpu, &mut renderer, &bench_scene(Path::Lut, width, height)?, lut_frames, true)?;
+    let march = if a.lut_only {
+        None
+    } else {
+        Some(time_frames(&gpu, &mut renderer, &bench_scene(Path::RayMarch, width, height)?, march_frames, false)?)
+    };
+    let passes = |p: &[(skyscatter_gpu::shaders::Pass, f64)]| {
+        serde_json::Value::Object(p.iter().map(|(p, ms)| (p.label().to_string(), serde_json::json!(ms))).collect())
     };
     if a.json {
-        println!(
-            "{}",
-            serde_json::json!({
-                "adapter": gpu.adapter_name(),
-                "width": width,
-                "height": height,
-                "timing": if lut.gpu_timestamps { "GPU timestamps, median" } else { "host clock around a blocking submit, median" },
-                "lut_frames": lut_frames,
-                "raymarch_frames": march_frames,
-                "lut_frame_ms": lut.frame_ms,
-                "raymarch_frame_ms": march.frame_ms,
-                "raymarch_over_lut": march.frame_ms / lut.frame_ms,
-                "lut_frame_host_ms": lut.host_frame_ms,
-                "raymarch_frame_host_ms": march.host_frame_ms,
-                "lut_passes_ms": passes(&lut),
-                "raymarch_passes_ms": passes(&march),
-            })
-        );
+        let mut out = serde_json::json!({
+            "adapter": gpu.adapter_name(),
+            "width": width,
+            "height": height,
+            "timing": if lut.gpu_timestamps { "GPU timestamps, median" } else { "host clock around a blocking submit, median" },
+            "lut_frames": lut_frames,
+            "lut_frame_ms": lut.frame_ms,
+            "lut_frame_host_ms": lut.host_frame_ms,
+            "lut_passes_ms": passes(&lut.passes),
+            "lut_passes_host_ms": passes(&lut.host_passes),
+        });
+        if let Some(march) = &march {
+            out["raymarch_frames"] = serde_json::json!(march_frames);
+            out["raymarch_frame_ms"] = serde_json::json!(march.frame_ms);
+            out["raymarch_over_lut"] = serde_json::json!(march.frame_ms / lut.frame_ms);
+            out["raymarch_frame_host_ms"] = serde_json::json!(march.host_frame_ms);
+            out["raymarch_passes_ms"] = passes(&march.passes);
+        }
+        println!("{out}");
     } else {
         let timing = if lut.gpu_timestamps { "GPU timestamps" } else { "host clock (no timestamp queries)" };
         println!(
             "skyscatter bench --gpu (earth preset, {width}×{height}, every table rebuilt per frame; {timing}, medians)"
         );
         println!("  adapter: {}", gpu.adapter_name());
-        for (t, frames) in [(&lut, lut_frames), (&march, march_frames)] {
+        let print = |t: &PathTimings, frames: usize| {
             let name = match t.path {
                 Path::Lut => "LUT path",
                 Path::RayMarch => "ray-march path",
             };
             println!("  {name} ({frames} frames)");
-            for (p, ms) in &t.passes {
-                println!("    {:<30} {:>10.3} ms", p.label(), ms);
+            for (k, (p, ms)) in t.passes.iter().enumerate() {
+                match t.host_passes.get(k) {
+                    Some((_, host)) => println!("    {:<30} {:>10.3} ms   alone, host clock {:>10.3} ms", p.label(), ms, host),
+                    None => println!("    {:<30} {:>10.3} ms", p.label(), ms),
+                }
             }
             println!("    {:<30} {:>10.3} ms", "whole frame", t.frame_ms);
             println!("    {:<30} {:>10.3} ms", "whole frame, host clock", t.host_frame_ms);
+        };
+        print(&lut, lut_frames);
+        if let Some(march) = &march {
+            print(march, march_frames);
+            println!("  ray march / LUT: {:.1}×", march.frame_ms / lut.frame_ms);
         }
-        println!("  ray march / LUT: {:.1}×", march.frame_ms / lut.frame_ms);
     }
     Ok(())
 }

@@ -242,6 +242,16 @@ pub struct BenchArgs {
     /// of them, at least 1.
     #[arg(long, default_value_t = 100)]
     pub frames: usize,
+    /// With --gpu: picture width in pixels.
+    #[arg(long, default_value_t = 1920, value_parser = clap::value_parser!(u32).range(1..=16384))]
+    pub width: u32,
+    /// With --gpu: picture height in pixels.
+    #[arg(long, default_value_t = 1080, value_parser = clap::value_parser!(u32).range(1..=16384))]
+    pub height: u32,
+    /// With --gpu: time only the LUT path (the ray march takes minutes per frame on a software
+    /// rasteriser).
+    #[arg(long)]
+    pub lut_only: bool,
 }
 
 pub fn presets(a: PresetsArgs) -> Result<(), Error> {

@@ -20,6 +20,9 @@ pub struct PathTimings {
     /// True when the times come from GPU timestamps; false: from the host clock around a
     /// blocking submit (an adapter without timestamp queries).
     pub gpu_timestamps: bool,
+    /// Each pass alone: the host clock around its own blocking submission (median), whatever
+    /// the driver's timestamps say. Empty unless asked for.
+    pub host_passes: Vec<(Pass, f64)>,
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -47,8 +50,15 @@ pub fn bench_scene(path: Path, width: u32, height: u32) -> Result<Scene, Error> 
     Ok(scene)
 }
 
-/// Time `frames` whole frames (after one warm-up) of `scene`.
-pub fn time_frames(gpu: &Gpu, renderer: &mut SkyRenderer, scene: &Scene, frames: usize) -> Result<PathTimings, Error> {
+/// Time `frames` whole frames (after one warm-up) of `scene`; with `per_pass_host_clock`, also
+/// each pass in a submission of its own.
+pub fn time_frames(
+    gpu: &Gpu,
+    renderer: &mut SkyRenderer,
+    scene: &Scene,
+    frames: usize,
+    per_pass_host_clock: bool,
+) -> Result<PathTimings, Error> {
     let path = renderer.update(scene)?;
     let (w, h) = renderer.size().expect("prepared");
     let texture = output_texture(&gpu.device, w, h);
@@ -105,8 +115,26 @@ pub fn time_frames(gpu: &Gpu, renderer: &mut SkyRenderer, scene: &Scene, frames:
             whole.push(host_ms);
         }
     }
+    let mut host_passes = Vec::new();
+    if per_pass_host_clock {
+        for &pass in &passes {
+            let mut times = Vec::new();
+            for frame in 0..frames + 1 {
+                let mut encoder = gpu.device.create_command_encoder(&Default::default());
+                renderer.record_pass(&mut encoder, pass, &view);
+                let start = std::time::Instant::now();
+                gpu.queue.submit([encoder.finish()]);
+                gpu.wait();
+                if frame > 0 {
+                    times.push(start.elapsed().as_secs_f64() * 1e3);
+                }
+            }
+            host_passes.push((pass, median(times)));
+        }
+    }
     let passes = passes.into_iter().zip(per_pass).map(|(p, v)| (p, median(v))).collect();
     Ok(PathTimings {
+        host_passes,
         path,
         passes,
         frame_ms: median(whole),

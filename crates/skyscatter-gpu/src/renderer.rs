@@ -448,6 +448,21 @@ impl SkyRenderer {
         }
     }
 
+    /// Record only `pass` of the prepared frame (the picture passes write to `target`): lets a
+    /// benchmark time each pass by the host clock around its own submission, on drivers whose
+    /// timestamps do not bracket the work.
+    pub fn record_pass(&self, encoder: &mut wgpu::CommandEncoder, pass: Pass, target: &wgpu::TextureView) {
+        let frame = *self.frame();
+        let size = self.workgroups(pass, &frame);
+        match self.table_groups.get(&pass) {
+            Some(group) => self.dispatch(encoder, pass, group, size, None),
+            None => {
+                let group = self.bind_group(pass, &[(Resource::Output, wgpu::BindingResource::TextureView(target))]);
+                self.dispatch(encoder, pass, &group, size, None);
+            }
+        }
+    }
+
     /// `record`, writing each pass's begin and end timestamps into `timing`'s query set from
     /// its index on, two per pass in the order of `passes()`.
     pub fn record_timed(
