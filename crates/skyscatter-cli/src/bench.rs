@@ -144,7 +144,9 @@ fn run_gpu(a: &BenchArgs) -> Result<(), Error> {
             println!("  {name} ({frames} frames)");
             for (k, (p, ms)) in t.passes.iter().enumerate() {
                 match t.host_passes.get(k) {
-                    Some((_, host)) => println!("    {:<30} {:>10.3} ms   alone, host clock {:>10.3} ms", p.label(), ms, host),
+                    Some((_, host)) => {
+                        println!("    {:<30} {:>10.3} ms   alone, host clock {:>10.3} ms", p.label(), ms, host)
+                    }
                     None => println!("    {:<30} {:>10.3} ms", p.label(), ms),
                 }
             }

@@ -11,6 +11,7 @@ pub use skyscatter::multiple_scattering::{
     GROUND_IRRADIANCE_MU_SAMPLES, GROUND_IRRADIANCE_PHI_SAMPLES, MAX_CONSTITUENTS, MS_MARCH_STEPS,
     MS_SPHERE_MU_SAMPLES, MS_SPHERE_PHI_SAMPLES,
 };
+pub use skyscatter::render::SKY_VIEW_STEPS;
 pub use skyscatter::transmittance::LIGHT_PATH_SEGMENTS;
 
 /// The most bodies a GPU scene may have (each body's tables are one layer of the LUT arrays).
@@ -81,6 +82,7 @@ pub fn shared_constants() -> Vec<(&'static str, WgslValue)> {
         ("MS_SPHERE_PHI_SAMPLES", u(MS_SPHERE_PHI_SAMPLES)),
         ("MS_MARCH_STEPS", u(MS_MARCH_STEPS)),
         ("LIGHT_PATH_SEGMENTS", u(LIGHT_PATH_SEGMENTS)),
+        ("SKY_VIEW_STEPS", u(SKY_VIEW_STEPS)),
         ("MAX_CONSTITUENTS", u(MAX_CONSTITUENTS)),
         ("MAX_BODIES", u(MAX_BODIES)),
         ("MAX_LIGHTS", u(MAX_LIGHTS)),

@@ -16,6 +16,7 @@ pub mod constants;
 pub mod headless;
 pub mod renderer;
 pub mod shaders;
+pub mod shape;
 pub mod uniforms;
 
 pub use headless::{Gpu, Image, NO_ADAPTER};

@@ -19,6 +19,7 @@
 use crate::bindings::{Resource, LUT_FORMAT};
 use crate::constants::*;
 use crate::shaders::Pass;
+use crate::shape::{SceneShape, Sunlight};
 use crate::uniforms::{scene_lights, scene_uniforms, validate_for_gpu, DepthProjection, SceneUniforms};
 use glam::DVec3;
 use skyscatter::render::CameraRig;
@@ -93,6 +94,21 @@ pub fn lift_off_surfaces(scene: &Scene, camera: DVec3) -> DVec3 {
     p
 }
 
+/// Whether two frames have the same sky-view LUT: equal uniforms but for the camera's
+/// orientation and picture size (the table is in the camera's local frame, `SkyViewFrame`), and
+/// the same pipelines.
+fn same_sky_view(a: &Frame, b: &Frame) -> bool {
+    let strip = |f: &Frame| {
+        let mut u = f.uniforms;
+        u.camera = bytemuck::Zeroable::zeroed();
+        u
+    };
+    a.path == b.path
+        && a.shape == b.shape
+        && a.uniforms.sky_view_exact_from_column == b.uniforms.sky_view_exact_from_column
+        && bytemuck::bytes_of(&strip(a)) == bytemuck::bytes_of(&strip(b))
+}
+
 struct Table {
     _texture: wgpu::Texture,
     view: wgpu::TextureView,
@@ -126,6 +142,9 @@ fn table(
 struct Frame {
     uniforms: SceneUniforms,
     path: Path,
+    /// The scene's shape with every light path; passes proved sunlit use `shape.sunlit()`.
+    shape: SceneShape,
+    sunlight: Option<Sunlight>,
 }
 
 /// The GPU renderer. See the module docs.
@@ -134,7 +153,10 @@ pub struct SkyRenderer {
     queue: wgpu::Queue,
     output_format: wgpu::TextureFormat,
     layouts: HashMap<Pass, wgpu::BindGroupLayout>,
-    pipelines: HashMap<Pass, wgpu::ComputePipeline>,
+    pipeline_layouts: HashMap<Pass, wgpu::PipelineLayout>,
+    modules: HashMap<&'static str, wgpu::ShaderModule>,
+    /// Compiled on first use for each scene shape a frame needs (`prepare_pipelines`).
+    pipelines: HashMap<(Pass, SceneShape), wgpu::ComputePipeline>,
     scene_buffer: wgpu::Buffer,
     transmittance: Table,
     multiple_scattering: Table,
@@ -148,7 +170,13 @@ pub struct SkyRenderer {
     /// Bind groups of the table passes, which bind only the renderer's own resources.
     table_groups: HashMap<Pass, wgpu::BindGroup>,
     depth: DepthProjection,
+    /// Specialise the passes whose shaded points are proven sunlit (shape.rs); on by default.
+    specialise: bool,
     frame: Option<Frame>,
+    /// The sky-view LUT holds the prepared frame's table: it depends on the camera's position,
+    /// the suns and the bodies, not on where the camera looks, so `record_view` skips it while
+    /// only the view direction (or nothing) changed since it was built.
+    sky_view_current: std::sync::atomic::AtomicBool,
 }
 
 impl SkyRenderer {
@@ -157,7 +185,7 @@ impl SkyRenderer {
     pub fn new(device: &wgpu::Device, queue: &wgpu::Queue, output_format: wgpu::TextureFormat) -> Self {
         let _ = crate::bindings::wgsl_texel_format(output_format);
         let mut layouts = HashMap::new();
-        let mut pipelines = HashMap::new();
+        let mut pipeline_layouts = HashMap::new();
         let mut modules: HashMap<&'static str, wgpu::ShaderModule> = HashMap::new();
         for pass in Pass::ALL {
             let entries: Vec<_> = pass.resources().iter().map(|r| r.layout_entry(output_format)).collect();
@@ -165,7 +193,7 @@ impl SkyRenderer {
                 label: Some(pass.label()),
                 entries: &entries,
             });
-            let module = modules.entry(pass.module()).or_insert_with(|| {
+            modules.entry(pass.module()).or_insert_with(|| {
                 device.create_shader_module(wgpu::ShaderModuleDescriptor {
                     label: Some(pass.module()),
                     source: wgpu::ShaderSource::Wgsl(pass.source(output_format).into()),
@@ -176,16 +204,8 @@ impl SkyRenderer {
                 bind_group_layouts: &[Some(&layout)],
                 immediate_size: 0,
             });
-            let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some(pass.label()),
-                layout: Some(&pipeline_layout),
-                module,
-                entry_point: Some(pass.entry_point()),
-                compilation_options: Default::default(),
-                cache: None,
-            });
             layouts.insert(pass, layout);
-            pipelines.insert(pass, pipeline);
+            pipeline_layouts.insert(pass, pipeline_layout);
         }
         let scene_buffer = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("scene uniforms"),
@@ -238,7 +258,9 @@ impl SkyRenderer {
             queue: queue.clone(),
             output_format,
             layouts,
-            pipelines,
+            pipeline_layouts,
+            modules,
+            pipelines: HashMap::new(),
             scene_buffer,
             transmittance,
             multiple_scattering,
@@ -249,13 +271,87 @@ impl SkyRenderer {
             aerial_transmittance,
             table_groups: HashMap::new(),
             depth: DepthProjection::default(),
+            specialise: true,
             frame: None,
+            sky_view_current: std::sync::atomic::AtomicBool::new(false),
         };
         for pass in Pass::ATMOSPHERE_TABLES.into_iter().chain([Pass::SkyViewLut, Pass::AerialPerspectiveLut]) {
             let group = renderer.bind_group(pass, &[]);
             renderer.table_groups.insert(pass, group);
         }
+        renderer.prepare_pipelines(SceneShape::GENERAL, &Pass::ATMOSPHERE_TABLES);
         renderer
+    }
+
+    /// The shape `pass` is compiled for in a frame of `shape`: the table passes never read the
+    /// shape constants, so one general pipeline serves every frame.
+    fn pipeline_shape(pass: Pass, shape: SceneShape) -> SceneShape {
+        if Pass::ATMOSPHERE_TABLES.contains(&pass) || pass == Pass::ApplyAerialPerspective {
+            SceneShape::GENERAL
+        } else {
+            shape
+        }
+    }
+
+    /// Compile whichever of `passes` has no pipeline yet for `shape`.
+    fn prepare_pipelines(&mut self, shape: SceneShape, passes: &[Pass]) {
+        self.prepare_pipelines_for(&passes.iter().map(|&p| (p, shape)).collect::<Vec<_>>());
+    }
+
+    fn prepare_pipelines_for(&mut self, wanted: &[(Pass, SceneShape)]) {
+        for &(pass, shape) in wanted {
+            let key = (pass, Self::pipeline_shape(pass, shape));
+            if self.pipelines.contains_key(&key) {
+                continue;
+            }
+            let constants = key.1.constants();
+            let pipeline = self.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(pass.label()),
+                layout: Some(&self.pipeline_layouts[&pass]),
+                module: &self.modules[pass.module()],
+                entry_point: Some(pass.entry_point()),
+                compilation_options: wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() },
+                cache: None,
+            });
+            self.pipelines.insert(key, pipeline);
+        }
+    }
+
+    /// The pipelines that draw `pass` of `frame`, each with its workgroup counts: one, or for
+    /// the sky-view LUT the sunlit and the exact halves of its columns (shape.rs).
+    fn dispatches(&self, pass: Pass, frame: &Frame) -> Vec<(SceneShape, (u32, u32, u32))> {
+        let size = self.workgroups(pass, frame);
+        let shape = frame.shape;
+        let Some(sunlight) = frame.sunlight else { return vec![(shape, size)] };
+        let g = WORKGROUP_SIZE_2D;
+        match pass {
+            Pass::SkyViewLut => {
+                let split = frame.uniforms.sky_view_exact_from_column;
+                let rest = SKY_VIEW_LUT_WIDTH as u32 - split;
+                [(shape.sunlit(), split), (shape, rest)]
+                    .into_iter()
+                    .filter(|&(_, columns)| columns > 0)
+                    .map(|(s, columns)| (s, (columns.div_ceil(g), size.1, size.2)))
+                    .collect()
+            }
+            Pass::AerialPerspectiveLut
+                if sunlight.froxels_sunlit(f64::from(frame.uniforms.depth.aerial_perspective_distance)) =>
+            {
+                vec![(shape.sunlit(), size)]
+            }
+            Pass::RenderSkyView if sunlight.ground_sunlit() => vec![(shape.sunlit(), size)],
+            _ => vec![(shape, size)],
+        }
+    }
+
+    /// The pipelines of the prepared frame: pass, and whether it runs with the light paths
+    /// specialised to the table (for benchmarks and tests).
+    pub fn specialisation(&self) -> Vec<(Pass, Vec<bool>)> {
+        let frame = self.frame();
+        self.passes()
+            .into_iter()
+            .map(|p| (p, self.dispatches(p, frame).iter().map(|d| !d.0.exact_light_paths).collect()))
+            .collect()
     }
 
     pub fn device(&self) -> &wgpu::Device {
@@ -316,6 +412,13 @@ impl SkyRenderer {
         self.depth = depth;
     }
 
+    /// Whether to compile sunlit passes without the light paths they provably never take
+    /// (shape.rs; default on). Off, every pass runs the general shaders: the same picture, for
+    /// benchmarks and tests. Takes effect at the next `update`.
+    pub fn set_specialise(&mut self, on: bool) {
+        self.specialise = on;
+    }
+
     /// Prepare a frame of `scene` seen by its own camera, lit by its suns.
     pub fn update(&mut self, scene: &Scene) -> Result<Path, Error> {
         let rig = CameraRig::from_scene(scene);
@@ -330,9 +433,26 @@ impl SkyRenderer {
         let path = choose_path(scene, lights, rig.position)?;
         let mut rig = *rig;
         rig.position = lift_off_surfaces(scene, rig.position);
-        let uniforms = scene_uniforms(scene, &rig, lights, rig.position, self.depth);
+        let mut uniforms = scene_uniforms(scene, &rig, lights, rig.position, self.depth);
+        let sunlight =
+            if path == Path::Lut && self.specialise { Sunlight::of(scene, lights, rig.position) } else { None };
+        uniforms.sky_view_exact_from_column =
+            sunlight.map_or(0, |s| s.sky_view_exact_from_column(SKY_VIEW_LUT_WIDTH as u32));
+        let frame = Frame { uniforms, path, shape: SceneShape::of(scene), sunlight };
         self.queue.write_buffer(&self.scene_buffer, 0, bytemuck::bytes_of(&uniforms));
-        self.frame = Some(Frame { uniforms, path });
+        if self.frame.is_none_or(|old| !same_sky_view(&old, &frame)) {
+            self.sky_view_current.store(false, std::sync::atomic::Ordering::Relaxed);
+        }
+        self.frame = Some(frame);
+        let mut wanted: Vec<_> = self
+            .passes()
+            .into_iter()
+            .flat_map(|p| self.dispatches(p, &frame).into_iter().map(move |(s, _)| (p, s)))
+            .collect();
+        if path == Path::Lut {
+            wanted.push((Pass::ApplyAerialPerspective, SceneShape::GENERAL));
+        }
+        self.prepare_pipelines_for(&wanted);
         Ok(path)
     }
 
@@ -348,8 +468,11 @@ impl SkyRenderer {
         let rig = CameraRig::from_scene(scene);
         let mut uniforms = scene_uniforms(scene, &rig, lights, DVec3::ZERO, self.depth);
         uniforms.ray_count = ray_count;
+        let shape = SceneShape::of(scene);
         self.queue.write_buffer(&self.scene_buffer, 0, bytemuck::bytes_of(&uniforms));
-        self.frame = Some(Frame { uniforms, path: Path::RayMarch });
+        self.frame = Some(Frame { uniforms, path: Path::RayMarch, shape, sunlight: None });
+        self.sky_view_current.store(false, std::sync::atomic::Ordering::Relaxed);
+        self.prepare_pipelines(shape, &[Pass::RadianceRays]);
         Ok(())
     }
 
@@ -401,6 +524,18 @@ impl SkyRenderer {
         size: (u32, u32, u32),
         timing: Option<(&wgpu::QuerySet, u32)>,
     ) {
+        self.dispatch_shapes(encoder, pass, group, &[(self.frame().shape, size)], timing);
+    }
+
+    /// One compute pass of `pass` running each of `dispatches` (pipeline shape, workgroups).
+    fn dispatch_shapes(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        pass: Pass,
+        group: &wgpu::BindGroup,
+        dispatches: &[(SceneShape, (u32, u32, u32))],
+        timing: Option<(&wgpu::QuerySet, u32)>,
+    ) {
         let timestamp_writes = timing.map(|(query_set, index)| wgpu::ComputePassTimestampWrites {
             query_set,
             beginning_of_pass_write_index: Some(index),
@@ -408,9 +543,11 @@ impl SkyRenderer {
         });
         let mut cpass =
             encoder.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some(pass.label()), timestamp_writes });
-        cpass.set_pipeline(&self.pipelines[&pass]);
         cpass.set_bind_group(0, group, &[]);
-        cpass.dispatch_workgroups(size.0, size.1, size.2);
+        for &(shape, size) in dispatches {
+            cpass.set_pipeline(&self.pipelines[&(pass, Self::pipeline_shape(pass, shape))]);
+            cpass.dispatch_workgroups(size.0, size.1, size.2);
+        }
     }
 
     fn frame(&self) -> &Frame {
@@ -429,21 +566,16 @@ impl SkyRenderer {
     /// and without the aerial-perspective froxels: for a caller whose camera and suns move every
     /// frame while its bodies stay, and that draws no geometry of its own (the web viewer). The
     /// caller calls `record` once after any change to a body's radius, albedo or atmosphere.
+    ///
+    /// The sky-view LUT is rebuilt only when what it depends on changed since the last `record`
+    /// or `record_view` built it (the camera's position, the suns, the bodies, the settings): a
+    /// camera that only turns costs the per-pixel lookup alone.
     pub fn record_view(&self, encoder: &mut wgpu::CommandEncoder, target: &wgpu::TextureView) {
-        let frame = *self.frame();
+        use std::sync::atomic::Ordering::Relaxed;
         for pass in self.passes() {
-            let per_frame = matches!(pass, Pass::SkyViewLut | Pass::RenderSkyView | Pass::RenderMarch);
-            if !per_frame {
-                continue;
-            }
-            let size = self.workgroups(pass, &frame);
-            match self.table_groups.get(&pass) {
-                Some(group) => self.dispatch(encoder, pass, group, size, None),
-                None => {
-                    let group =
-                        self.bind_group(pass, &[(Resource::Output, wgpu::BindingResource::TextureView(target))]);
-                    self.dispatch(encoder, pass, &group, size, None);
-                }
+            let rebuild_sky_view = pass == Pass::SkyViewLut && !self.sky_view_current.swap(true, Relaxed);
+            if rebuild_sky_view || matches!(pass, Pass::RenderSkyView | Pass::RenderMarch) {
+                self.record_pass_timed(encoder, pass, target, None);
             }
         }
     }
@@ -452,13 +584,22 @@ impl SkyRenderer {
     /// benchmark time each pass by the host clock around its own submission, on drivers whose
     /// timestamps do not bracket the work.
     pub fn record_pass(&self, encoder: &mut wgpu::CommandEncoder, pass: Pass, target: &wgpu::TextureView) {
-        let frame = *self.frame();
-        let size = self.workgroups(pass, &frame);
+        self.record_pass_timed(encoder, pass, target, None);
+    }
+
+    fn record_pass_timed(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        pass: Pass,
+        target: &wgpu::TextureView,
+        timing: Option<(&wgpu::QuerySet, u32)>,
+    ) {
+        let dispatches = self.dispatches(pass, self.frame());
         match self.table_groups.get(&pass) {
-            Some(group) => self.dispatch(encoder, pass, group, size, None),
+            Some(group) => self.dispatch_shapes(encoder, pass, group, &dispatches, timing),
             None => {
                 let group = self.bind_group(pass, &[(Resource::Output, wgpu::BindingResource::TextureView(target))]);
-                self.dispatch(encoder, pass, &group, size, None);
+                self.dispatch_shapes(encoder, pass, &group, &dispatches, timing);
             }
         }
     }
@@ -471,19 +612,12 @@ impl SkyRenderer {
         target: &wgpu::TextureView,
         timing: Option<(&wgpu::QuerySet, u32)>,
     ) {
-        let frame = *self.frame();
         for (k, pass) in self.passes().into_iter().enumerate() {
             let t = timing.map(|(q, first)| (q, first + 2 * k as u32));
-            let size = self.workgroups(pass, &frame);
-            match self.table_groups.get(&pass) {
-                Some(group) => self.dispatch(encoder, pass, group, size, t),
-                None => {
-                    let group =
-                        self.bind_group(pass, &[(Resource::Output, wgpu::BindingResource::TextureView(target))]);
-                    self.dispatch(encoder, pass, &group, size, t);
-                }
-            }
+            self.record_pass_timed(encoder, pass, target, t);
         }
+        let built = self.passes().contains(&Pass::SkyViewLut);
+        self.sky_view_current.store(built, std::sync::atomic::Ordering::Relaxed);
     }
 
     /// Aerial perspective over the caller's geometry: `color_out = color_in · T + L` per pixel,

@@ -100,6 +100,7 @@ pub fn resources(name: &str, outputs: &[Resource]) -> Vec<Resource> {
 /// `outputs` besides what its modules read. `output_format` is the picture's storage format.
 pub fn assemble(name: &str, outputs: &[Resource], output_format: wgpu::TextureFormat) -> String {
     let mut s = wgsl_constants();
+    s.push_str(&crate::shape::SceneShape::wgsl_overrides());
     s.push_str("\n// ---- types.wgsl\n");
     s.push_str(module("types").source);
     s.push_str("\n// ---- bindings (generated from bindings.rs)\n");

@@ -160,7 +160,8 @@ pub struct SceneUniforms {
     pub body_count: u32,
     pub light_count: u32,
     pub view_steps: u32,
-    pub multiple_scattering_mode: u32,
+    /// See `types.wgsl`; set by `SkyRenderer::update_with`.
+    pub sky_view_exact_from_column: u32,
     pub sun_disc: u32,
     pub exact_transmittance: u32,
     pub ray_count: u32,
@@ -318,14 +319,6 @@ pub fn scene_uniforms(
     u.body_count = scene.bodies.len().min(MAX_BODIES) as u32;
     u.light_count = lights.len().min(MAX_LIGHTS) as u32;
     u.view_steps = scene.render.view_steps;
-    u.multiple_scattering_mode = match scene.render.multiple_scattering {
-        MultipleScatteringMode::None => MULTIPLE_SCATTERING_NONE,
-        MultipleScatteringMode::Approx => MULTIPLE_SCATTERING_APPROX,
-        MultipleScatteringMode::Lut => MULTIPLE_SCATTERING_LUT,
-        // Refused by `validate_for_gpu`.
-        #[allow(unreachable_patterns)]
-        _ => MULTIPLE_SCATTERING_NONE,
-    };
     u.sun_disc = scene.render.sun_disc as u32;
     u.exact_transmittance = scene.render.exact_transmittance as u32;
     u.ground_sky_irradiance = scene.render.ground_sky_irradiance as u32;
@@ -394,7 +387,7 @@ pub fn host_layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> 
             body_count,
             light_count,
             view_steps,
-            multiple_scattering_mode,
+            sky_view_exact_from_column,
             sun_disc,
             exact_transmittance,
             ray_count,

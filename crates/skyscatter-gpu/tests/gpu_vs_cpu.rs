@@ -60,6 +60,34 @@ fn earth_sunset() {
     check("earth-sunset", &s, Path::Lut);
 }
 
+/// The sunlit pipelines (shape.rs) leave out only code the frame never runs, so they draw what
+/// the general ones draw. A sun 3° up gives both kinds in one frame: the sky-view columns toward
+/// the sun are sunlit, the ones away from it reach the Earth's shadow low over the anti-solar
+/// horizon, which the camera faces. Bound: the two pipelines differ only in how the compiler
+/// schedules the same f32 operations, a few ulps per operation; 1e-4 relative per pixel is far
+/// below what a wrongly sunlit column costs (the shadow is missed there: several percent).
+#[test]
+fn sunlit_specialisation_draws_the_general_picture() {
+    let Some(h) = harness("sunlit-specialisation") else { return };
+    for elevation_deg in [3.0, 40.0] {
+        let mut s = scene("earth", 160, 90);
+        s.suns[0].elevation_deg = elevation_deg;
+        s.camera.view_azimuth_deg = 0.0; // away from the sun
+        let specialised = h.render_specialised(&s, true);
+        let general = h.render_specialised(&s, false);
+        let peak = general.pixels.iter().flatten().fold(0.0f32, |m, &v| m.max(v));
+        assert!(peak > 0.0, "sun {elevation_deg}°: black picture");
+        let worst = specialised
+            .pixels
+            .iter()
+            .flatten()
+            .zip(general.pixels.iter().flatten())
+            .map(|(&a, &b)| f64::from((a - b).abs() / b.max(1e-3 * peak)))
+            .fold(0.0, f64::max);
+        assert!(worst <= 1e-4, "sun {elevation_deg}°: specialised differs from general by {worst:e} (relative)");
+    }
+}
+
 #[test]
 fn earth_equirect() {
     let mut s = scene("earth", 128, 64);

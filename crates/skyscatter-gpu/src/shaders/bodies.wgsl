@@ -9,6 +9,11 @@ fn body_light_transmittance(body: u32, use_tables: bool, x: Position, omega_s: D
     let b = scene.bodies[body];
     let rel = x - b.centre.xyz;
     let d = length(rel);
+    if (!EXACT_LIGHT_PATHS) {
+        // The host proved (shape.rs) that every point of this frame sees the sun above its
+        // horizon from inside the shell: the branch below that the tables serve.
+        return transmittance_to_top(body, d, dot(rel, omega_s) / d);
+    }
     if (b.has_atmosphere == 0u) {
         return Spectrum(1.0 - blocked_fraction(b.centre.w, rel, d, omega_s, alpha_s));
     }

@@ -38,7 +38,6 @@ fn step_source(i: u32, rel: Position) -> StepSource {
     let r = length(rel);
     let altitude = r - a.bottom_radius;
     let use_tables = scene.exact_transmittance == 0u;
-    let single_body = scene.body_count == 1u;
     var out = StepSource(Spectrum(0.0), Spectrum(0.0));
     for (var l = 0u; l < scene.light_count; l++) {
         let light = scene.lights[l];
@@ -47,14 +46,14 @@ fn step_source(i: u32, rel: Position) -> StepSource {
         let omega_s = light_direction_from(l, p);
         let own = body_light_transmittance(i, use_tables, p, omega_s, light.direction.w);
         var others = Spectrum(1.0);
-        if (!single_body) {
+        if (SEVERAL_BODIES && scene.body_count != 1u) {
             others = filter_light_through_atmospheres(use_tables, p, omega_s, light.direction.w, i);
         }
         let t_light = own * others;
         var s = medium.sigma_s_phase * t_light;
-        if (scene.multiple_scattering_mode == MULTIPLE_SCATTERING_APPROX) {
+        if (MULTIPLE_SCATTERING_MODE == MULTIPLE_SCATTERING_APPROX) {
             s += approximate_multiple_scattering(a.approximate_multiple_scattering, i, altitude, medium.sigma_s, t_light);
-        } else if (scene.multiple_scattering_mode == MULTIPLE_SCATTERING_LUT) {
+        } else if (MULTIPLE_SCATTERING_MODE == MULTIPLE_SCATTERING_LUT) {
             s += medium.sigma_s * multiple_scattering(i, r, dot(rel, omega_s) / r) * others;
         }
         out.source += s * light.irradiance.xyz;
@@ -72,15 +71,15 @@ fn set_view_ray_phases(i: u32, dir: Direction) {
     }
 }
 
-/// March the view ray from `start` for `length` inside body i's atmosphere
+/// March the view ray from `start` for `length` inside body i's atmosphere in `steps` steps
 /// (`Context::in_scattering`, with `lights` = the scene's).
-fn in_scattering(i: u32, start: Position, dir: Direction, length: Length) -> InScattering {
+fn in_scattering(i: u32, start: Position, dir: Direction, length: Length, steps: u32) -> InScattering {
     let centre = scene.bodies[i].centre.xyz;
     set_view_ray_phases(i, dir);
     let rel0 = start - centre;
     var radiance = Spectrum(0.0);
     var throughput = Spectrum(1.0);
-    let n = scene.view_steps;
+    let n = steps;
     for (var k = 0u; k < n; k++) {
         let step = march_step(rel0, dir, length, n, k);
         let dt = step.y;
@@ -106,7 +105,7 @@ fn surface_radiance(i: u32, q_in: Position) -> Spectrum {
         let omega_s = light_direction_from(l, q);
         let cos_s = dot(n, omega_s);
         var others = Spectrum(1.0);
-        if (scene.body_count != 1u) {
+        if (SEVERAL_BODIES && scene.body_count != 1u) {
             others = filter_light_through_atmospheres(use_tables, q, omega_s, light.direction.w, i);
         }
         var received = Spectrum(0.0);
@@ -161,7 +160,7 @@ fn radiance(origin: Position, dir: Direction) -> RaySample {
     }
     var sample = RaySample(Spectrum(0.0), Spectrum(0.0), Spectrum(1.0));
     for (var k = 0u; k < count; k++) {
-        let m = in_scattering(seg_body[k], origin + dir * seg_t0[k], dir, seg_t1[k] - seg_t0[k]);
+        let m = in_scattering(seg_body[k], origin + dir * seg_t0[k], dir, seg_t1[k] - seg_t0[k], scene.view_steps);
         sample.diffuse += sample.transmittance * m.radiance;
         sample.transmittance *= m.transmittance;
     }

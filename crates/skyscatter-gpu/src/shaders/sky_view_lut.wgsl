@@ -2,9 +2,18 @@
 // camera's local frame, azimuth from the sun, for body 0 with the camera inside its atmosphere.
 
 @compute @workgroup_size(WORKGROUP_SIZE_2D, WORKGROUP_SIZE_2D, 1)
-fn build_sky_view_lut(@builtin(global_invocation_id) id: vec3<u32>) {
+fn build_sky_view_lut(@builtin(global_invocation_id) invocation: vec3<u32>) {
     let size = sky_view_size();
-    if (id.x >= size.x || id.y >= size.y) {
+    // Two dispatches share the table (shape.rs): the sunlit pipeline draws the columns before
+    // `sky_view_exact_from_column`, the exact one the columns from it on.
+    let split = min(scene.sky_view_exact_from_column, size.x);
+    var id = invocation;
+    var end = split;
+    if (EXACT_LIGHT_PATHS) {
+        id.x += split;
+        end = size.x;
+    }
+    if (id.x >= end || id.y >= size.y) {
         return;
     }
     let frame = scene.sky_view;
@@ -26,7 +35,7 @@ fn build_sky_view_lut(@builtin(global_invocation_id) id: vec3<u32>) {
     if (seg.hit) {
         let ground = ray_sphere_first_hit(rel, dir, Position(0.0), rb);
         let t_end = select(seg.t_far, ground.t_near, ground.hit);
-        l = in_scattering(0u, dir * seg.t_near, dir, min(t_end, seg.t_far) - seg.t_near).radiance;
+        l = in_scattering(0u, dir * seg.t_near, dir, min(t_end, seg.t_far) - seg.t_near, SKY_VIEW_STEPS).radiance;
     }
     textureStore(sky_view_lut_out, id.xy, vec4<f32>(l, 1.0));
 }

@@ -135,7 +135,9 @@ struct SceneUniforms {
     body_count: u32,
     light_count: u32,
     view_steps: u32,
-    multiple_scattering_mode: u32,
+    /// Sky-view LUT columns from this one on are drawn by the pipeline with the exact light
+    /// paths, those before it by the sunlit one (shape.rs, `Sunlight`).
+    sky_view_exact_from_column: u32,
     sun_disc: u32,
     exact_transmittance: u32,
     ray_count: u32,

@@ -38,8 +38,16 @@ pub fn harness(test: &str) -> Option<&'static Harness> {
 
 impl Harness {
     pub fn render(&self, scene: &Scene) -> Image {
+        self.render_specialised(scene, true)
+    }
+
+    /// `render` with the scene-shape specialisation on or off (`SkyRenderer::set_specialise`).
+    pub fn render_specialised(&self, scene: &Scene, specialise: bool) -> Image {
         let mut renderer = self.renderer.lock().unwrap_or_else(|e| e.into_inner());
-        render_image(&self.gpu, &mut renderer, scene).expect("GPU render")
+        renderer.set_specialise(specialise);
+        let image = render_image(&self.gpu, &mut renderer, scene);
+        renderer.set_specialise(true);
+        image.expect("GPU render")
     }
 }
 

@@ -1,0 +1,197 @@
+//! Scene-shape specialisation: what the host can prove about a frame before it is drawn, given
+//! to the shaders as pipeline-overridable constants so that the compiler drops the code no pixel
+//! of that frame can reach.
+//!
+//! Why: GPUs emulated on CPUs (lavapipe, SwiftShader — the WebGPU of a browser without a GPU)
+//! run shaders as SIMD with execution masks, so every branch costs as much taken or not. The
+//! general light path (other bodies' eclipses, the planet's shadow with its penumbra, the
+//! refracted fallback near the terminator) is several times the cost of the one table lookup a
+//! daylit sky needs, and measured on lavapipe it made the sky-view table 9× slower than it has to
+//! be. On a real GPU the branches are uniform and cheap; the constants cost nothing there.
+//!
+//! The constants only remove code that the scene provably never runs: a specialised pipeline
+//! draws the same picture as the general one (tested in `tests/gpu_vs_cpu.rs`).
+
+use crate::constants::*;
+use glam::DVec3;
+use skyscatter::scattering::LightSource;
+use skyscatter::scene::{MultipleScatteringMode, Scene};
+
+/// The scene facts the shaders are specialised on (see the module docs).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct SceneShape {
+    /// More than one body: light can cross other bodies (`filter_light_through_atmospheres`).
+    pub several_bodies: bool,
+    /// Some shaded point may need more than the transmittance LUT for its sunlight: the planet
+    /// may block the sun (shadow, penumbra), the sun ray may graze the refraction band, or the
+    /// scene asks for exact transmittance. False only where `SceneShape::of` proves otherwise.
+    pub exact_light_paths: bool,
+    /// One of the `MULTIPLE_SCATTERING_*` constants.
+    pub multiple_scattering: u32,
+}
+
+impl SceneShape {
+    /// The general shape: every feature compiled in. The WGSL defaults are these values.
+    pub const GENERAL: SceneShape =
+        SceneShape { several_bodies: true, exact_light_paths: true, multiple_scattering: MULTIPLE_SCATTERING_LUT };
+
+    /// The shape of `scene` with every light path compiled in.
+    pub fn of(scene: &Scene) -> SceneShape {
+        let multiple_scattering = match scene.render.multiple_scattering {
+            MultipleScatteringMode::None => MULTIPLE_SCATTERING_NONE,
+            MultipleScatteringMode::Approx => MULTIPLE_SCATTERING_APPROX,
+            // `Reference` is refused by `validate_for_gpu`.
+            _ => MULTIPLE_SCATTERING_LUT,
+        };
+        SceneShape { several_bodies: scene.bodies.len() > 1, exact_light_paths: true, multiple_scattering }
+    }
+
+    /// This shape with the light paths reduced to the transmittance LUT: for a pass whose every
+    /// shaded point `Sunlight` proved sunlit.
+    pub fn sunlit(self) -> SceneShape {
+        SceneShape { exact_light_paths: false, ..self }
+    }
+
+    /// The pipeline constants, by their WGSL names.
+    pub fn constants(&self) -> [(&'static str, f64); 3] {
+        [
+            ("SEVERAL_BODIES", f64::from(u8::from(self.several_bodies))),
+            ("EXACT_LIGHT_PATHS", f64::from(u8::from(self.exact_light_paths))),
+            ("MULTIPLE_SCATTERING_MODE", f64::from(self.multiple_scattering)),
+        ]
+    }
+
+    /// The WGSL `override` declarations, defaulting to `GENERAL`, which every shader begins with
+    /// after the constants.
+    pub fn wgsl_overrides() -> String {
+        let g = SceneShape::GENERAL;
+        format!(
+            "// Scene shape (skyscatter-gpu shape.rs), set per pipeline: defaults are the general shape.\n\
+             override SEVERAL_BODIES: bool = {};\n\
+             override EXACT_LIGHT_PATHS: bool = {};\n\
+             override MULTIPLE_SCATTERING_MODE: u32 = {}u;\n",
+            g.several_bodies, g.exact_light_paths, g.multiple_scattering
+        )
+    }
+}
+
+/// Where the transmittance LUT alone gives the sunlight of a LUT-path frame.
+///
+/// `body_light_transmittance` takes its table branch at every point inside the shell that sees
+/// the sun's centre above its horizon (zenith angle < 90°): there the planet cannot block the
+/// sun and the refraction band has not begun. With one body and one parallel sun, a point at
+/// central angle θ from the camera, in the vertical plane of azimuth φ from the sun, has
+/// cos z' = cos θ cos z + sin θ cos φ sin z (z the sun's zenith angle at the camera), which over
+/// θ ∈ [0, θ_max] is least at an end. `HORIZON_MARGIN` keeps f32 round-off clear of 90°.
+#[derive(Clone, Copy, Debug)]
+pub struct Sunlight {
+    /// The sun's zenith angle at the camera. units: rad.
+    zenith: f64,
+    /// acos(R_p / r_c): the farthest ground point the camera sees. units: rad.
+    ground_reach: f64,
+    /// acos(R_p / r_c) + acos(R_p / R_a): the farthest point of a view ray that grazes the
+    /// ground and climbs to the top of the shell. units: rad.
+    ray_reach: f64,
+    bottom_radius: f64,
+}
+
+impl Sunlight {
+    /// The frame's geometry, or None where the tables never serve every point: several bodies,
+    /// a sun at a finite distance, the camera outside the shell, or exact transmittance asked for.
+    pub fn of(scene: &Scene, lights: &[LightSource], camera: DVec3) -> Option<Sunlight> {
+        let ([body], [light]) = (scene.bodies.as_slice(), lights) else { return None };
+        let atmosphere = body.atmosphere.as_ref()?;
+        if light.position.is_some() || scene.render.exact_transmittance {
+            return None;
+        }
+        let rel = camera - body.centre_m;
+        let r_c = rel.length();
+        let (r_p, r_a) = (atmosphere.bottom_radius, atmosphere.top_radius);
+        if !(r_c > 0.0 && r_c < r_a) {
+            return None;
+        }
+        let ground_reach = (r_p / r_c.max(r_p)).acos();
+        Some(Sunlight {
+            zenith: (rel.dot(light.direction) / r_c).clamp(-1.0, 1.0).acos(),
+            ground_reach,
+            ray_reach: ground_reach + (r_p / r_a).acos(),
+            bottom_radius: r_p,
+        })
+    }
+
+    /// Whether points up to `reach` from the camera at azimuth cos φ ≥ `cos_phi` from the sun all
+    /// see it above their horizon.
+    fn sunlit(&self, reach: f64, cos_phi: f64) -> bool {
+        let (sin_z, cos_z) = self.zenith.sin_cos();
+        let far = reach.cos() * cos_z + reach.sin() * cos_phi * sin_z;
+        cos_z.min(far) > HORIZON_MARGIN.sin()
+    }
+
+    /// The ground the camera sees (the surface pixels of `render_sky_view`).
+    pub fn ground_sunlit(&self) -> bool {
+        self.sunlit(self.ground_reach, -1.0)
+    }
+
+    /// The aerial-perspective froxels, out to `distance_m` from the camera (a chord of that
+    /// length spans at most 2 asin(D / 2R_p)).
+    pub fn froxels_sunlit(&self, distance_m: f64) -> bool {
+        let reach = 2.0 * (distance_m / (2.0 * self.bottom_radius)).min(1.0).asin();
+        self.sunlit(reach.min(self.ray_reach), -1.0)
+    }
+
+    /// The first column of a `width`-column sky-view LUT whose view rays may reach a point that
+    /// does not see the sun: the columns before it need only the table. Column i holds
+    /// cos φ = 1 − 2 (i/(width − 1))², decreasing with i (`mu_cos_phi_from_sky_view_uv`).
+    pub fn sky_view_exact_from_column(&self, width: u32) -> u32 {
+        let last = width.saturating_sub(1).max(1) as f64;
+        (0..width).find(|&i| !self.sunlit(self.ray_reach, 1.0 - 2.0 * (i as f64 / last).powi(2))).unwrap_or(width)
+    }
+}
+
+/// Angle kept between the sun and any shaded point's horizon before the light paths are
+/// specialised away. units: rad (0.5°, far above f32 round-off of directions, 1e-7 rad).
+pub const HORIZON_MARGIN: f64 = 0.5 * std::f64::consts::PI / 180.0;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use skyscatter::presets;
+    use skyscatter::render::CameraRig;
+
+    fn sunlight(name: &str, sun_elevation_deg: f64) -> Option<Sunlight> {
+        let mut scene = presets::scene(name).unwrap();
+        scene.suns[0].elevation_deg = sun_elevation_deg;
+        let lights = crate::uniforms::scene_lights(&scene);
+        Sunlight::of(&scene, &lights, CameraRig::from_scene(&scene).position)
+    }
+
+    #[test]
+    fn a_daylit_ground_sky_needs_only_the_table() {
+        // From Earth's ground the view rays reach acos(6360/6460) = 10.1° from the camera, so a
+        // sun 30° up lights all of them, and the ground in view is within 0.05°.
+        let s = sunlight("earth", 30.0).unwrap();
+        assert_eq!(s.sky_view_exact_from_column(SKY_VIEW_LUT_WIDTH as u32), SKY_VIEW_LUT_WIDTH as u32);
+        assert!(s.ground_sunlit() && s.froxels_sunlit(f64::from(AERIAL_PERSPECTIVE_DISTANCE_M)));
+    }
+
+    #[test]
+    fn a_low_sun_needs_the_exact_paths_only_away_from_it() {
+        // Sun 5° up: the rays toward the sun's side stay sunlit (cos z' ≥ cos θ cos z > 0 for
+        // cos φ ≥ 0), the ones away from it reach the night side near the top of the shell.
+        let s = sunlight("earth", 5.0).unwrap();
+        let w = SKY_VIEW_LUT_WIDTH as u32;
+        let split = s.sky_view_exact_from_column(w);
+        let half = ((w - 1) as f64 * 0.5f64.sqrt()) as u32; // cos φ = 0
+        assert!(split > half && split < w, "split {split} of {w}");
+        assert!(s.ground_sunlit());
+        let set = sunlight("earth", -1.0).unwrap();
+        assert_eq!(set.sky_view_exact_from_column(w), 0);
+        assert!(!set.ground_sunlit());
+    }
+
+    #[test]
+    fn space_views_and_eclipses_are_never_specialised() {
+        assert!(sunlight("earth-orbit", 30.0).is_none());
+        assert!(sunlight("lunar-eclipse", 30.0).is_none());
+    }
+}
