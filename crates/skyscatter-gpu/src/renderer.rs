@@ -286,10 +286,11 @@ impl SkyRenderer {
     /// The shape `pass` is compiled for in a frame of `shape`: the table passes never read the
     /// shape constants, so one general pipeline serves every frame.
     fn pipeline_shape(pass: Pass, shape: SceneShape) -> SceneShape {
-        if Pass::ATMOSPHERE_TABLES.contains(&pass) || pass == Pass::ApplyAerialPerspective {
-            SceneShape::GENERAL
-        } else {
-            shape
+        match pass {
+            _ if Pass::ATMOSPHERE_TABLES.contains(&pass) => SceneShape::GENERAL,
+            Pass::ApplyAerialPerspective => SceneShape::GENERAL,
+            Pass::SkyViewLut | Pass::RadianceRays => shape.any_camera(),
+            _ => shape,
         }
     }
 
@@ -438,7 +439,7 @@ impl SkyRenderer {
             if path == Path::Lut && self.specialise { Sunlight::of(scene, lights, rig.position) } else { None };
         uniforms.sky_view_exact_from_column =
             sunlight.map_or(0, |s| s.sky_view_exact_from_column(SKY_VIEW_LUT_WIDTH as u32));
-        let frame = Frame { uniforms, path, shape: SceneShape::of(scene), sunlight };
+        let frame = Frame { uniforms, path, shape: SceneShape::of(scene, rig.model), sunlight };
         self.queue.write_buffer(&self.scene_buffer, 0, bytemuck::bytes_of(&uniforms));
         if self.frame.is_none_or(|old| !same_sky_view(&old, &frame)) {
             self.sky_view_current.store(false, std::sync::atomic::Ordering::Relaxed);
@@ -468,7 +469,7 @@ impl SkyRenderer {
         let rig = CameraRig::from_scene(scene);
         let mut uniforms = scene_uniforms(scene, &rig, lights, DVec3::ZERO, self.depth);
         uniforms.ray_count = ray_count;
-        let shape = SceneShape::of(scene);
+        let shape = SceneShape::of(scene, rig.model);
         self.queue.write_buffer(&self.scene_buffer, 0, bytemuck::bytes_of(&uniforms));
         self.frame = Some(Frame { uniforms, path: Path::RayMarch, shape, sunlight: None });
         self.sky_view_current.store(false, std::sync::atomic::Ordering::Relaxed);

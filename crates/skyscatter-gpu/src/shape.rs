@@ -9,13 +9,16 @@
 //! daylit sky needs, and measured on lavapipe it made the sky-view table 9× slower than it has to
 //! be. On a real GPU the branches are uniform and cheap; the constants cost nothing there.
 //!
+//! The camera model is one of these constants too: the three projections' trigonometry would
+//! otherwise all run for every pixel.
+//!
 //! The constants only remove code that the scene provably never runs: a specialised pipeline
 //! draws the same picture as the general one (tested in `tests/gpu_vs_cpu.rs`).
 
 use crate::constants::*;
 use glam::DVec3;
 use skyscatter::scattering::LightSource;
-use skyscatter::scene::{MultipleScatteringMode, Scene};
+use skyscatter::scene::{CameraModel, MultipleScatteringMode, Scene};
 
 /// The scene facts the shaders are specialised on (see the module docs).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -28,22 +31,38 @@ pub struct SceneShape {
     pub exact_light_paths: bool,
     /// One of the `MULTIPLE_SCATTERING_*` constants.
     pub multiple_scattering: u32,
+    /// One of the `CAMERA_*` constants.
+    pub camera_model: u32,
 }
 
 impl SceneShape {
     /// The general shape: every feature compiled in. The WGSL defaults are these values.
-    pub const GENERAL: SceneShape =
-        SceneShape { several_bodies: true, exact_light_paths: true, multiple_scattering: MULTIPLE_SCATTERING_LUT };
+    pub const GENERAL: SceneShape = SceneShape {
+        several_bodies: true,
+        exact_light_paths: true,
+        multiple_scattering: MULTIPLE_SCATTERING_LUT,
+        camera_model: CAMERA_PERSPECTIVE,
+    };
 
-    /// The shape of `scene` with every light path compiled in.
-    pub fn of(scene: &Scene) -> SceneShape {
+    /// The shape of `scene` seen through a `camera` camera, with every light path compiled in.
+    pub fn of(scene: &Scene, camera: CameraModel) -> SceneShape {
         let multiple_scattering = match scene.render.multiple_scattering {
             MultipleScatteringMode::None => MULTIPLE_SCATTERING_NONE,
             MultipleScatteringMode::Approx => MULTIPLE_SCATTERING_APPROX,
             // `Reference` is refused by `validate_for_gpu`.
             _ => MULTIPLE_SCATTERING_LUT,
         };
-        SceneShape { several_bodies: scene.bodies.len() > 1, exact_light_paths: true, multiple_scattering }
+        let camera_model = match camera {
+            CameraModel::Perspective => CAMERA_PERSPECTIVE,
+            CameraModel::Fisheye => CAMERA_FISHEYE,
+            CameraModel::Equirect => CAMERA_EQUIRECT,
+        };
+        SceneShape {
+            several_bodies: scene.bodies.len() > 1,
+            exact_light_paths: true,
+            multiple_scattering,
+            camera_model,
+        }
     }
 
     /// This shape with the light paths reduced to the transmittance LUT: for a pass whose every
@@ -52,12 +71,18 @@ impl SceneShape {
         SceneShape { exact_light_paths: false, ..self }
     }
 
+    /// This shape for a pass that shoots no camera rays (its pipeline serves every camera).
+    pub fn any_camera(self) -> SceneShape {
+        SceneShape { camera_model: SceneShape::GENERAL.camera_model, ..self }
+    }
+
     /// The pipeline constants, by their WGSL names.
-    pub fn constants(&self) -> [(&'static str, f64); 3] {
+    pub fn constants(&self) -> [(&'static str, f64); 4] {
         [
             ("SEVERAL_BODIES", f64::from(u8::from(self.several_bodies))),
             ("EXACT_LIGHT_PATHS", f64::from(u8::from(self.exact_light_paths))),
             ("MULTIPLE_SCATTERING_MODE", f64::from(self.multiple_scattering)),
+            ("CAMERA_MODEL", f64::from(self.camera_model)),
         ]
     }
 
@@ -69,8 +94,9 @@ impl SceneShape {
             "// Scene shape (skyscatter-gpu shape.rs), set per pipeline: defaults are the general shape.\n\
              override SEVERAL_BODIES: bool = {};\n\
              override EXACT_LIGHT_PATHS: bool = {};\n\
-             override MULTIPLE_SCATTERING_MODE: u32 = {}u;\n",
-            g.several_bodies, g.exact_light_paths, g.multiple_scattering
+             override MULTIPLE_SCATTERING_MODE: u32 = {}u;\n\
+             override CAMERA_MODEL: u32 = {}u;\n",
+            g.several_bodies, g.exact_light_paths, g.multiple_scattering, g.camera_model
         )
     }
 }

@@ -12,7 +12,7 @@ use skyscatter::density::DensityProfile as CoreDensity;
 use skyscatter::phase::PhaseFunction as CorePhase;
 use skyscatter::render::CameraRig;
 use skyscatter::scattering::LightSource;
-use skyscatter::scene::{CameraModel, MultipleScatteringMode, Scene};
+use skyscatter::scene::{MultipleScatteringMode, Scene};
 use skyscatter::Error;
 
 #[repr(C)]
@@ -118,8 +118,9 @@ pub struct Camera {
     pub up: [f32; 4],
     pub width: u32,
     pub height: u32,
-    pub model: u32,
+    /// (The camera model is the pipeline constant `CAMERA_MODEL`: `SceneShape`.)
     pub pad0: u32,
+    pub pad1: u32,
 }
 
 #[repr(C)]
@@ -308,12 +309,8 @@ pub fn scene_uniforms(
         up: v4(rig.up, 0.0),
         width: rig.width,
         height: rig.height,
-        model: match rig.model {
-            CameraModel::Perspective => CAMERA_PERSPECTIVE,
-            CameraModel::Fisheye => CAMERA_FISHEYE,
-            CameraModel::Equirect => CAMERA_EQUIRECT,
-        },
         pad0: 0,
+        pad1: 0,
     };
     u.depth = depth;
     u.body_count = scene.bodies.len().min(MAX_BODIES) as u32;
@@ -377,7 +374,7 @@ pub fn host_layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> 
         host_layout!(Atmosphere: bottom_radius, top_radius, constituent_count, has_refraction, refraction, approximate_multiple_scattering, vertical_scattering_optical_depth, constituents),
         host_layout!(Body: centre, albedo, has_atmosphere, pad0, pad1, pad2, atmosphere),
         host_layout!(Light: direction, irradiance, disc_radiance, position),
-        host_layout!(Camera: forward, right, up, width, height, model, pad0),
+        host_layout!(Camera: forward, right, up, width, height, pad0, pad1),
         host_layout!(SkyViewFrame: up, sun_horizontal, sun_side),
         host_layout!(DepthProjection: near, far, reversed, aerial_perspective_distance),
         host_layout!(

@@ -13,7 +13,7 @@ fn camera_ray_uv(u: f32, v: f32) -> vec4<f32> {
     let w = f32(c.width);
     let h = f32(c.height);
     let fov = c.forward.w;
-    switch c.model {
+    switch CAMERA_MODEL {
         case CAMERA_FISHEYE: {
             let half = 0.5 * min(w, h);
             let dx = (u - 0.5) * w / half;

@@ -35,18 +35,20 @@ fn sky_view_radiance(dir: Direction) -> RaySample {
         rows = vec2<u32>(half, size.y - 1u);
     }
     var sample = RaySample(sample_sky_view(uv, rows.x, rows.y), Spectrum(0.0), Spectrum(1.0));
+    // Sky: T(camera → top) along dir. Ground: T(camera → ground) = T(ground → top) / T(camera →
+    // top), both along −dir. Both sides are written with one shared lookup of T(· → top) because
+    // software GPUs run both sides of a branch (shape.rs): three table reads become two.
+    let t = distance_to_bottom_atmosphere_boundary(rb, r, mu);
+    let g = dir * t;
+    let n = normalize(g - body.centre.xyz);
+    let from_ground = transmittance_to_top(0u, select(r, rb, ground), select(mu, -dot(dir, n), ground));
     if (ground) {
-        let t = distance_to_bottom_atmosphere_boundary(rb, r, mu);
-        let g = dir * t;
-        let n = normalize(g - body.centre.xyz);
-        // T(camera → ground) = T(ground → top) / T(camera → top), both along −dir.
-        let t_ground = transmittance_to_top(0u, rb, -dot(dir, n));
         let t_camera = transmittance_to_top(0u, r, -mu);
-        let t_view = min(t_ground / max(t_camera, Spectrum(1e-30)), Spectrum(1.0));
+        let t_view = min(from_ground / max(t_camera, Spectrum(1e-30)), Spectrum(1.0));
         sample.transmittance = t_view;
         sample.diffuse += t_view * surface_radiance(0u, g);
     } else {
-        sample.transmittance = transmittance_to_top(0u, r, mu);
+        sample.transmittance = from_ground;
         if (scene.sun_disc != 0u) {
             let light = scene.lights[0];
             if (dot(dir, light.direction.xyz) >= light.irradiance.w) {

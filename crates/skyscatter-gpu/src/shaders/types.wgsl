@@ -100,15 +100,16 @@ struct Light {
     position: vec4<f32>,
 }
 
-/// `render::CameraRig`: forward.w = field of view (rad); `model` one of the CAMERA_* constants.
+/// `render::CameraRig`: forward.w = field of view (rad); the model is the pipeline constant
+/// `CAMERA_MODEL` (shape.rs).
 struct Camera {
     forward: vec4<f32>,
     right: vec4<f32>,
     up: vec4<f32>,
     width: u32,
     height: u32,
-    model: u32,
     pad0: u32,
+    pad1: u32,
 }
 
 /// The sky-view LUT's frame (`render::SkyView`): the camera's local zenith (w = r), the sun's
