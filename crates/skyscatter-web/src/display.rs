@@ -1,10 +1,9 @@
-//! The display pass (`display.wgsl`): the renderer's linear radiance, tone-mapped as the core's
-//! `ToneMap` does, drawn into the canvas's texture with one full-screen triangle.
+//! The display pass (`display.wgsl`): the renderer's linear radiance (or a spectral picture's
+//! linear sRGB in cd m⁻²), tone-mapped as the core's `ToneMap` does, drawn into the canvas's
+//! texture with one full-screen triangle.
 
 use bytemuck::{Pod, Zeroable};
 use skyscatter::render::ToneMap;
-use skyscatter::units::Spectrum;
-use skyscatter::Scene;
 
 /// `ToneMap` of `display.wgsl`.
 #[repr(C)]
@@ -92,18 +91,23 @@ impl Display {
         Self { pipeline, layout, uniforms, radiance: None }
     }
 
-    /// The tone map of `scene` (its first sun's colour, its exposure), and a radiance texture of
-    /// the scene camera's size. Returns the view the renderer writes into.
-    pub fn update(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, scene: &Scene) -> &wgpu::TextureView {
-        let irradiance = scene.suns.first().map_or(Spectrum::ONE, |s| s.irradiance);
-        let tone = ToneMap::new(irradiance, scene.camera.exposure_ev);
+    /// The tone map `tone` (`ToneMap::new` of the scene's first sun and exposure, or the
+    /// photometric one of a spectral picture), and a radiance texture of `width × height` (the
+    /// scene camera's size). Returns the view the picture is written into.
+    pub fn update(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        tone: &ToneMap,
+        (width, height): (u32, u32),
+    ) -> &wgpu::TextureView {
         let w = tone.white_point;
         let u = ToneMapUniforms {
             white_point: [w.x as f32, w.y as f32, w.z as f32, 0.0],
             exposure: [tone.exposure as f32, 0.0, 0.0, 0.0],
         };
         queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&u));
-        let size = wgpu::Extent3d { width: scene.camera.width, height: scene.camera.height, depth_or_array_layers: 1 };
+        let size = wgpu::Extent3d { width, height, depth_or_array_layers: 1 };
         if self.radiance.as_ref().is_none_or(|(t, _, _)| t.size() != size) {
             let texture = device.create_texture(&wgpu::TextureDescriptor {
                 label: Some("radiance"),

@@ -5,8 +5,8 @@
 alias Spectrum = vec3<f32>;
 
 struct ToneMap {
-    white_point: vec4<f32>,  // the sun's colour, mean 1 (xyz)
-    exposure: vec4<f32>,     // EXPOSURE_AT_0_EV · 2^EV (x)
+    white_point: vec4<f32>,  // the sun's colour, mean 1; 1 for a spectral picture (xyz)
+    exposure: vec4<f32>,     // EXPOSURE_AT_0_EV · 2^EV, or photometric (x)
 }
 
 @group(0) @binding(0) var radiance: texture_2d<f32>;

@@ -4,15 +4,20 @@
 //! that knows the model: which controls a preset has and what they change ([`state`], plain Rust,
 //! tested on the host), and, on wasm32 only, the canvas: skyscatter-gpu's `SkyRenderer` (the
 //! same WGSL as the native GPU path) writing linear radiance, and the display pass (`display`)
-//! that tone-maps it into the canvas as the core's `ToneMap` does (`viewer`).
+//! that tone-maps it into the canvas as the core's `ToneMap` does (`viewer`). Spectral pictures
+//! render each batch of three wavelengths in turn and sum them in CIE XYZ on the GPU
+//! (`spectral`, its shader's constants generated from the core's in [`spectral_wgsl`]).
 //!
 //! `scripts/build-web.sh` builds it for `wasm32-unknown-unknown`, runs `wasm-bindgen` and writes
 //! the page and the module to `crates/skyscatter-web/dist/`, which `skyscatter view` embeds.
-//! On the host the crate is only [`state`], so a plain `cargo build` needs no wasm tools.
+//! On the host the crate is only [`state`] and [`spectral_wgsl`], so a plain `cargo build` needs no wasm tools.
 
+pub mod spectral_wgsl;
 pub mod state;
 
 #[cfg(target_arch = "wasm32")]
 mod display;
+#[cfg(target_arch = "wasm32")]
+mod spectral;
 #[cfg(target_arch = "wasm32")]
 mod viewer;

@@ -13,6 +13,7 @@ use serde_json::{Map, Value};
 use skyscatter::density::DensityProfile;
 use skyscatter::phase::PhaseFunction;
 use skyscatter::scene::apply_override;
+use skyscatter::spectrum::{spectral_scene, SpectralSampling};
 use skyscatter::units::Spectrum;
 use skyscatter::{presets, Error, Scene};
 
@@ -323,6 +324,25 @@ pub fn controls(preset: &str) -> Result<Vec<Control>, Error> {
         if roles.camera_by_observer { "from the sun's azimuth; or drag the picture" } else { absolute },
     );
     push("exposure", "Camera", "Exposure", "EV", range(-10.0, 20.0), scene.camera.exposure_ev.into(), true, "");
+    let missing = spectral_models_missing(&scene);
+    let spectral_note = match &missing {
+        None => format!(
+            "wavelengths over {MIN_WAVELENGTH_NM}–{MAX_WAVELENGTH_NM} nm from the preset's spectral models, \
+             which replace the channel colours and strengths; shown in cd m⁻² at EV100 {SPECTRAL_EV100} \
+             plus the exposure"
+        ),
+        Some(e) => format!("this preset has no spectral models: {e}"),
+    };
+    push(
+        "spectral",
+        "Camera",
+        "Spectral",
+        "λ",
+        Widget::Choice { options: SPECTRAL_OPTIONS.to_vec() },
+        SPECTRAL_OFF.into(),
+        missing.is_none(),
+        &spectral_note,
+    );
     Ok(out)
 }
 
@@ -432,9 +452,77 @@ pub fn scene(state: &Map<String, Value>, width: u32, height: u32) -> Result<Scen
     Ok(scene)
 }
 
+/// Spectral rendering is off: the preset's own three channels.
+pub const SPECTRAL_OFF: &str = "off";
+/// The spectral control's choices: off, or N wavelengths as `skyscatter render --spectral N`
+/// takes them. Multiples of three fill every batch of three wavelengths; a link may carry any N
+/// that `SpectralSampling::even` accepts.
+pub const SPECTRAL_OPTIONS: &[&str] = &[SPECTRAL_OFF, "6", "12", "24"];
+/// The EV100 of the photometric exposure of spectral pictures: `skyscatter render --ev100`'s
+/// default, so that the exposure control adds the same stops in both (`camera.exposure_ev`).
+pub const SPECTRAL_EV100: f64 = 13.0;
+pub use skyscatter::spectrum::{MAX_WAVELENGTH_NM, MIN_WAVELENGTH_NM};
+
+/// The sampling a state asks for: `None` when spectral rendering is off, else exactly what
+/// `skyscatter render --spectral N` uses. A value that is not off or a whole number of
+/// wavelengths in range is an error naming the control.
+pub fn spectral(state: &Map<String, Value>) -> Result<Option<SpectralSampling>, Error> {
+    let v = match state.get("spectral") {
+        None | Some(Value::Null) => return Ok(None),
+        Some(v) => v,
+    };
+    let text = match v {
+        Value::String(s) => s.trim().to_string(),
+        Value::Number(n) => n.to_string(),
+        _ => String::new(),
+    };
+    if text == SPECTRAL_OFF {
+        return Ok(None);
+    }
+    // The core's range, read back from its own check so that it is stated once.
+    let range = || SpectralSampling::even(0).err().map_or_else(String::new, |e| expected_of(&e));
+    let n: usize =
+        text.parse().map_err(|_| Error::invalid("spectral", v, format!("\"{SPECTRAL_OFF}\" or {}", range())))?;
+    SpectralSampling::even(n)
+        .map(Some)
+        .map_err(|_| Error::invalid("spectral", n, format!("\"{SPECTRAL_OFF}\" or {}", range())))
+}
+
+/// What an `Error::Invalid` expected.
+fn expected_of(e: &Error) -> String {
+    match e {
+        Error::Invalid { expected, .. } => expected.clone(),
+        other => other.to_string(),
+    }
+}
+
+/// Why the scene cannot be rendered spectrally (the first constituent or sun without a spectral
+/// description), or `None` when it can. The same check `skyscatter render --spectral` fails on.
+pub fn spectral_models_missing(scene: &Scene) -> Option<Error> {
+    spectral_scene(scene, [MIN_WAVELENGTH_NM, 550.0, MAX_WAVELENGTH_NM]).err()
+}
+
+/// One three-wavelength scene per batch of `sampling`, as `skyscatter render --spectral` renders
+/// them; an error names what the scene lacks.
+pub fn spectral_batches(scene: &Scene, sampling: &SpectralSampling) -> Result<Vec<Scene>, Error> {
+    sampling
+        .batches()
+        .iter()
+        .map(|b| {
+            let s = spectral_scene(scene, b.map(|i| sampling.wavelengths_nm[i]))?;
+            s.validate()?;
+            Ok(s)
+        })
+        .collect()
+}
+
 /// The command that renders the same scene with the CPU reference renderer.
 pub fn command_line(state: &Map<String, Value>, width: u32, height: u32) -> Result<String, Error> {
     let mut line = format!("skyscatter render --preset {} --width {width} --height {height}", preset_name(state)?);
+    if let Some(s) = spectral(state)? {
+        // The EV100 is spelled out so that the line does not lean on the CLI's default.
+        line.push_str(&format!(" --spectral {} --ev100 {SPECTRAL_EV100}", s.wavelengths_nm.len()));
+    }
     for (path, value) in overrides(state)? {
         let arg = format!("{path}={value}");
         // Single quotes keep the shell away from brackets and double quotes.
@@ -635,5 +723,63 @@ mod tests {
         assert!((el - 30.0).abs() < 1e-9, "{el}");
         // The view azimuth is measured from the sun's.
         assert!((az - 120.0).abs() < 1e-9, "{az}");
+    }
+
+    #[test]
+    fn the_spectral_control_is_the_clis_sampling() {
+        // `skyscatter render --spectral N` builds `SpectralSampling::even(N)`
+        // (skyscatter-cli/src/render.rs); the viewer must integrate over the same wavelengths
+        // with the same weights, whether N comes from the control or from a link.
+        assert_eq!(spectral(&state(r#"{"preset": "earth"}"#)).unwrap(), None);
+        assert_eq!(spectral(&state(r#"{"spectral": "off"}"#)).unwrap(), None);
+        for option in SPECTRAL_OPTIONS.iter().filter(|o| **o != SPECTRAL_OFF) {
+            let n: usize = option.parse().unwrap();
+            let s = state(&format!(r#"{{"preset": "earth", "spectral": "{option}"}}"#));
+            let sampling = spectral(&s).unwrap().unwrap();
+            assert_eq!(sampling, SpectralSampling::even(n).unwrap(), "{option}");
+            assert_eq!(sampling.xyz_weights(), SpectralSampling::even(n).unwrap().xyz_weights());
+            assert!(command_line(&s, 16, 9).unwrap().contains(&format!(" --spectral {n} --ev100 13")), "{option}");
+            // One scene per batch, each the CLI's `spectral_scene` of the state's scene.
+            let sc = scene(&s, 16, 9).unwrap();
+            let batches = spectral_batches(&sc, &sampling).unwrap();
+            assert_eq!(batches.len(), n.div_ceil(3));
+            for (b, batch) in sampling.batches().iter().zip(&batches) {
+                assert_eq!(*batch, spectral_scene(&sc, b.map(|i| sampling.wavelengths_nm[i])).unwrap());
+            }
+        }
+        // A number from a link, as a number or a string.
+        assert_eq!(spectral(&state(r#"{"spectral": 7}"#)).unwrap(), Some(SpectralSampling::even(7).unwrap()));
+        assert_eq!(spectral(&state(r#"{"spectral": " 9 "}"#)).unwrap(), Some(SpectralSampling::even(9).unwrap()));
+    }
+
+    #[test]
+    fn a_bad_spectral_value_names_the_control_and_its_range() {
+        for json in [r#"{"spectral": "500"}"#, r#"{"spectral": 2}"#, r#"{"spectral": "many"}"#, r#"{"spectral": 6.5}"#]
+        {
+            let e = spectral(&state(json)).unwrap_err().to_string();
+            assert!(e.contains("spectral") && e.contains("3 to 471") && e.contains("off"), "{json}: {e}");
+            // The command line reports it too rather than dropping the setting.
+            assert!(command_line(&state(json), 8, 8).is_err(), "{json}");
+        }
+    }
+
+    #[test]
+    fn the_spectral_control_is_offered_only_where_the_preset_has_spectral_models() {
+        let mut offered = 0;
+        for name in presets::names() {
+            let c = controls(name).unwrap().into_iter().find(|c| c.key == "spectral").unwrap();
+            let sc = presets::scene(name).unwrap();
+            let can = spectral_scene(&sc, [440.0, 550.0, 680.0]).is_ok();
+            assert_eq!(c.enabled, can, "{name}: {}", c.note);
+            if can {
+                offered += 1;
+                let s = state(&format!(r#"{{"preset": "{name}", "spectral": "6"}}"#));
+                let sampling = spectral(&s).unwrap().unwrap();
+                spectral_batches(&scene(&s, 8, 8).unwrap(), &sampling).unwrap_or_else(|e| panic!("{name}: {e}"));
+            } else {
+                assert!(c.note.contains("no spectral models"), "{name}: {}", c.note);
+            }
+        }
+        assert!(offered > 0);
     }
 }

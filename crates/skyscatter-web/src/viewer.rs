@@ -2,10 +2,15 @@
 //! with JSON in and out (wasm32 only).
 
 use crate::display::{Display, RADIANCE_FORMAT};
+use crate::spectral::Spectral;
 use crate::state;
 use serde_json::{Map, Value};
+use skyscatter::render::ToneMap;
+use skyscatter::spectrum::SpectralSampling;
+use skyscatter::units::Spectrum;
 use skyscatter::Scene;
 use skyscatter_gpu::SkyRenderer;
+use std::sync::{Arc, Mutex};
 use wasm_bindgen::prelude::*;
 
 fn js_error(e: impl std::fmt::Display) -> JsValue {
@@ -62,7 +67,10 @@ pub struct Viewer {
     config: wgpu::SurfaceConfiguration,
     renderer: SkyRenderer,
     display: Display,
+    spectral: Spectral,
     scene: Option<Scene>,
+    /// The shown state's spectral sampling; `None`: the scene's own three channels.
+    sampling: Option<SpectralSampling>,
     /// The bodies the renderer's tables were last built for (`record`); `None`: build them at
     /// the next frame.
     tables_for: Option<String>,
@@ -111,6 +119,7 @@ impl Viewer {
         surface.configure(&device, &config);
         let renderer = SkyRenderer::new(&device, &queue, RADIANCE_FORMAT);
         let display = Display::new(&device, config.format);
+        let spectral = Spectral::new(&device);
         Ok(Viewer {
             _instance: instance,
             surface,
@@ -119,7 +128,9 @@ impl Viewer {
             config,
             renderer,
             display,
+            spectral,
             scene: None,
+            sampling: None,
             tables_for: None,
         })
     }
@@ -136,14 +147,38 @@ impl Viewer {
     /// Show the scene of this state (JSON, see `state.rs`) at the canvas's size. A bad value is
     /// an error naming the control; the previous picture stays.
     pub fn set_state(&mut self, state_json: &str) -> Result<(), JsValue> {
-        let scene = state::scene(&parse_state(state_json)?, self.config.width, self.config.height).map_err(js_error)?;
-        self.show(scene)
+        let state = parse_state(state_json)?;
+        let scene = state::scene(&state, self.config.width, self.config.height).map_err(js_error)?;
+        let sampling = state::spectral(&state).map_err(js_error)?;
+        self.show(scene, sampling)
     }
 
-    fn show(&mut self, scene: Scene) -> Result<(), JsValue> {
-        self.renderer.update(&scene).map_err(js_error)?;
-        self.display.update(&self.device, &self.queue, &scene);
+    fn show(&mut self, scene: Scene, sampling: Option<SpectralSampling>) -> Result<(), JsValue> {
+        let size = (scene.camera.width, scene.camera.height);
+        match &sampling {
+            None => {
+                self.renderer.update(&scene).map_err(js_error)?;
+                let irradiance = scene.suns.first().map_or(Spectrum::ONE, |s| s.irradiance);
+                let tone = ToneMap::new(irradiance, scene.camera.exposure_ev);
+                self.display.update(&self.device, &self.queue, &tone, size);
+                self.spectral.clear();
+            }
+            Some(sampling) => {
+                let batches = state::spectral_batches(&scene, sampling).map_err(js_error)?;
+                // Every batch is checked here, so that a frame never fails half-way; `frame`
+                // updates the renderer again before each batch.
+                for b in &batches {
+                    self.renderer.update(b).map_err(js_error)?;
+                }
+                let tone = ToneMap::photometric(state::SPECTRAL_EV100, scene.camera.exposure_ev);
+                let srgb = self.display.update(&self.device, &self.queue, &tone, size);
+                self.spectral.prepare(&self.device, sampling, batches, srgb, size);
+                // The renderer now holds the last batch's uniforms, not the scene's.
+                self.tables_for = None;
+            }
+        }
         self.scene = Some(scene);
+        self.sampling = sampling;
         Ok(())
     }
 
@@ -158,14 +193,16 @@ impl Viewer {
                 scene.camera.width = width;
                 scene.camera.height = height;
                 // The same scene at another size cannot become invalid.
-                let _ = self.show(scene);
+                let sampling = self.sampling.take();
+                let _ = self.show(scene, sampling);
             }
         }
     }
 
-    /// Draw one frame. Resolves to the milliseconds from its submission to the queue's
-    /// `onSubmittedWorkDone`: the GPU's time for the frame, which requestAnimationFrame's vsync
-    /// does not cap.
+    /// Draw one frame. Resolves to the GPU's milliseconds for it: the sum over the frame's
+    /// submissions of the time from each one's start (its submission, or the previous one's
+    /// completion if later) to its `onSubmittedWorkDone`, which requestAnimationFrame's vsync
+    /// does not cap. A spectral frame is one submission per batch of three wavelengths.
     pub fn frame(&mut self) -> Result<js_sys::Promise, JsValue> {
         let texture = match self.surface.get_current_texture() {
             wgpu::CurrentSurfaceTexture::Success(t) | wgpu::CurrentSurfaceTexture::Suboptimal(t) => t,
@@ -175,30 +212,107 @@ impl Viewer {
             }
         };
         let view = texture.texture.create_view(&Default::default());
-        let mut encoder = self.device.create_command_encoder(&Default::default());
-        if let (Some(radiance), Some(scene)) = (self.display.radiance_view(), &self.scene) {
-            // The tables depend on the bodies' radii, albedos and atmospheres only (the sun's
-            // direction and the camera are their coordinates, not their inputs): rebuilt when
-            // those change, reused while the sun and the camera move.
-            let key = tables_key(scene);
-            if self.tables_for.as_ref() == Some(&key) {
-                self.renderer.record_view(&mut encoder, radiance);
-            } else {
-                self.renderer.record(&mut encoder, radiance);
-                self.tables_for = Some(key);
+        let performance = web_sys::window().and_then(|w| w.performance()).ok_or_else(|| js_error("no performance"))?;
+        let clock = FrameClock::new(performance, self.queue.clone());
+        if let (Some(batches), Some(target)) = (self.spectral.scenes(), self.spectral.batch_target()) {
+            // `SkyRenderer::update` writes the renderer's uniforms with `write_buffer`, which
+            // takes effect at the next submission: each batch is therefore its own submission,
+            // and each records every table, since the atmosphere's coefficients differ per batch.
+            let last = batches.len() - 1;
+            for (k, batch) in batches.iter().enumerate() {
+                self.renderer.update(batch).map_err(js_error)?;
+                let mut encoder = self.device.create_command_encoder(&Default::default());
+                self.renderer.record(&mut encoder, target);
+                self.spectral.record(&mut encoder, k);
+                if k == last {
+                    self.display.record(&mut encoder, &view);
+                }
+                clock.submit(encoder.finish());
+            }
+            self.tables_for = None;
+        } else {
+            let mut encoder = self.device.create_command_encoder(&Default::default());
+            if let (Some(radiance), Some(scene)) = (self.display.radiance_view(), &self.scene) {
+                // The tables depend on the bodies' radii, albedos and atmospheres only (the sun's
+                // direction and the camera are their coordinates, not their inputs): rebuilt when
+                // those change, reused while the sun and the camera move.
+                let key = tables_key(scene);
+                if self.tables_for.as_ref() == Some(&key) {
+                    self.renderer.record_view(&mut encoder, radiance);
+                } else {
+                    self.renderer.record(&mut encoder, radiance);
+                    self.tables_for = Some(key);
+                }
+            }
+            self.display.record(&mut encoder, &view);
+            clock.submit(encoder.finish());
+        }
+        self.queue.present(texture);
+        Ok(clock.finish())
+    }
+}
+
+/// The GPU time of a frame's submissions, each counted from when the GPU could start it.
+struct FrameClock {
+    performance: web_sys::Performance,
+    queue: wgpu::Queue,
+    // Shared with the completion callbacks, which wgpu asks to be `Send`.
+    times: Arc<Mutex<ClockState>>,
+}
+
+#[derive(Default)]
+struct ClockState {
+    total_ms: f64,
+    last_done: f64,
+    pending: usize,
+    /// Set by `finish`: called with the total once nothing is pending.
+    resolve: Option<js_sys::Function>,
+}
+
+impl ClockState {
+    fn resolve_if_done(&mut self) {
+        if self.pending == 0 {
+            if let Some(resolve) = self.resolve.take() {
+                let _ = resolve.call1(&JsValue::NULL, &JsValue::from_f64(self.total_ms));
             }
         }
-        self.display.record(&mut encoder, &view);
-        let performance = web_sys::window().and_then(|w| w.performance()).ok_or_else(|| js_error("no performance"))?;
-        let submitted = performance.now();
-        self.queue.submit([encoder.finish()]);
-        self.queue.present(texture);
-        let queue = self.queue.clone();
-        Ok(js_sys::Promise::new(&mut |resolve, _reject| {
-            let performance = performance.clone();
-            queue.on_submitted_work_done(move || {
-                let _ = resolve.call1(&JsValue::NULL, &JsValue::from_f64(performance.now() - submitted));
-            });
-        }))
+    }
+}
+
+fn lock(times: &Mutex<ClockState>) -> std::sync::MutexGuard<'_, ClockState> {
+    // One thread only: a poisoned lock still holds consistent times.
+    times.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+impl FrameClock {
+    fn new(performance: web_sys::Performance, queue: wgpu::Queue) -> Self {
+        let times = ClockState { last_done: f64::NEG_INFINITY, ..Default::default() };
+        Self { performance, queue, times: Arc::new(Mutex::new(times)) }
+    }
+
+    fn submit(&self, commands: wgpu::CommandBuffer) {
+        let submitted = self.performance.now();
+        self.queue.submit([commands]);
+        lock(&self.times).pending += 1;
+        let (performance, times) = (self.performance.clone(), self.times.clone());
+        self.queue.on_submitted_work_done(move || {
+            let now = performance.now();
+            let mut t = lock(&times);
+            // Submissions queue behind each other: one starts when the previous one is done.
+            t.total_ms += now - submitted.max(t.last_done);
+            t.last_done = now;
+            t.pending -= 1;
+            t.resolve_if_done();
+        });
+    }
+
+    /// Resolves to the total once every submission is done.
+    fn finish(self) -> js_sys::Promise {
+        let times = self.times;
+        js_sys::Promise::new(&mut |resolve, _reject| {
+            let mut t = lock(&times);
+            t.resolve = Some(resolve);
+            t.resolve_if_done();
+        })
     }
 }

@@ -159,3 +159,56 @@ test('without WebGPU the page says what is missing', async () => {
     await plain.close();
   }
 });
+
+test('spectral rendering: a blue zenith at sun 60°, a picture, and the setting in the URL', async (t) => {
+  // Small: each spectral frame is one full render per batch of three wavelengths.
+  const SW = 160, SH = 90;
+  const errors = [];
+  const openSmall = async (query) => {
+    const p = await browser.newPage({ viewport: { width: SW, height: SH } });
+    watch(p);
+    p.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
+    await p.goto(`${server.url}${query}`);
+    await p.waitForFunction(() => window.__skyscatterReady === true || window.__skyscatterUnsupported,
+      null, { timeout: FRAME_TIMEOUT });
+    await p.evaluate(() => window.skyscatter.pause());
+    return p;
+  };
+  const read = async (p) => {
+    const rgba = await p.evaluate(([w, h]) => window.skyscatter.pixels(w, h), [W, H]);
+    const px = [];
+    for (let i = 0; i < rgba.length; i += 4) px.push([rgba[i], rgba[i + 1], rgba[i + 2]]);
+    return px;
+  };
+
+  const p = await openSmall('?preset=earth&sun_el=60&view_el=90');
+  const select = p.locator('[data-key="spectral"] select');
+  assert.ok(await select.isEnabled(), 'the earth preset has spectral models');
+  await select.selectOption('6');
+  assert.match(p.url(), /spectral=6/);
+  const px = await read(p);
+  assert.equal(await p.locator('#status').textContent(), '');
+  const [r, g, b] = at(px, 0.5, 0.5);
+  assert.ok(b > r, `spectral zenith ${[r, g, b]}`);
+  t.diagnostic(`spectral zenith sRGB ${[r, g, b]}`);
+  const mean = px.reduce((s, q) => s + q[0] + q[1] + q[2], 0) / px.length;
+  assert.ok(mean > 30 && mean < 3 * 250, `spectral mean brightness ${mean}: a blank picture`);
+
+  // The link restores the setting and the same picture; its first frame is drawn spectrally.
+  const other = await openSmall(p.url().slice(server.url.length));
+  assert.equal((await other.evaluate(() => window.skyscatter.state())).spectral, '6');
+  assert.equal(await other.locator('[data-key="spectral"] select').inputValue(), '6');
+  const frameTime = await other.locator('#frame-time').textContent();
+  t.diagnostic(`spectral frame: ${frameTime}`);
+  assert.match(frameTime, /spectral, 6 wavelengths/);
+  const there = await read(other);
+  const d = meanAbsDiff(px, there);
+  assert.ok(d < 0.5, `mean difference ${d} of 255`);
+
+  // A preset without spectral models does not offer it.
+  await other.locator('#preset').selectOption('mars');
+  assert.ok(!(await other.locator('[data-key="spectral"] select').isEnabled()), 'mars has no spectral models');
+  await other.close();
+  await p.close();
+  assert.deepEqual(errors, []);
+});

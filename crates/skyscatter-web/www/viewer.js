@@ -88,7 +88,12 @@ function showControl(c) {
     row.querySelector('input[type=range]').value = toPosition(c, v);
     row.querySelector('input[type=number]').value = round(v);
   } else {
-    row.querySelector('input, select').value = v;
+    const input = row.querySelector('input, select');
+    // A link may carry a choice the list does not offer (any number of wavelengths): show it.
+    if (input.tagName === 'SELECT' && ![...input.options].some((o) => o.value === String(v))) {
+      input.append(new Option(String(v), String(v)));
+    }
+    input.value = v;
   }
 }
 
@@ -183,7 +188,9 @@ async function drawFrame() {
   const ms = await viewer.frame();
   frames++;
   shownState = json;
-  $('frame-time').textContent = `${ms.toFixed(1)} ms/frame · ${canvas.width}×${canvas.height}`;
+  const spectral = valueOf('spectral');
+  const mode = spectral && spectral !== 'off' ? ` · spectral, ${spectral} wavelengths` : '';
+  $('frame-time').textContent = `${ms.toFixed(1)} ms/frame · ${canvas.width}×${canvas.height}${mode}`;
   return ms;
 }
 
