@@ -122,6 +122,86 @@ test('a copied URL restores the same picture', async () => {
   assert.ok(d < 0.5, `mean difference ${d} of 255`);
 });
 
+// The pointer tests hide the panel first: at 320 px it covers all but the canvas's left edge.
+async function withPanelHidden(fn) {
+  await page.locator('#collapse').click();
+  try {
+    await fn();
+  } finally {
+    await page.locator('#expand').click();
+  }
+}
+const state = () => page.evaluate(() => window.skyscatter.state());
+// A control's value as its number box shows it (moved or the preset's own).
+const CONTROL = (key) => +document.querySelector(`[data-key="${key}"] input[type=number]`).value;
+const control = (key) => page.evaluate(`(${CONTROL})(${JSON.stringify(key)})`);
+
+test('dragging turns the view and the wheel zooms', async () => {
+  await withPanelHidden(async () => {
+    const before = { view_az: await control('view_az'), view_el: await control('view_el') };
+    const fov = await control('fov');
+    // 80 px to the left: the view turns right by 80 px × fov / width, and 40 px up tilts it down.
+    await page.mouse.move(160, 90);
+    await page.mouse.down();
+    await page.mouse.move(120, 70, { steps: 4 });
+    await page.mouse.move(80, 50, { steps: 4 });
+    await page.mouse.up();
+    const dragged = { view_az: await control('view_az'), view_el: await control('view_el') };
+    const degPerPixel = fov / 320;
+    assert.ok(Math.abs(dragged.view_az - (before.view_az + 80 * degPerPixel)) < 0.5,
+      `view_az ${before.view_az} → ${dragged.view_az}`);
+    assert.ok(Math.abs(dragged.view_el - (before.view_el - 40 * degPerPixel)) < 0.5,
+      `view_el ${before.view_el} → ${dragged.view_el}`);
+    assert.match(page.url(), /view_az=/);
+    // Scrolling down widens the field of view by e^(Δy / 1000).
+    const fovNow = `(${CONTROL})('fov')`;
+    await page.mouse.wheel(0, 200);
+    await page.waitForFunction(`Math.abs(${fovNow} - ${fov * Math.exp(0.2)}) < 0.05`, null, { timeout: 10_000 });
+    await page.mouse.wheel(0, -200);
+    await page.waitForFunction(`Math.abs(${fovNow} - ${fov}) < 0.05`, null, { timeout: 10_000 });
+  });
+});
+
+test('a click on the sky puts the sun there', async () => {
+  await setNumber('view_el', 30);
+  await withPanelHidden(async () => {
+    const before = { sun_el: await control('sun_el'), sun_az: await control('sun_az') };
+    // A pixel above the centre of the view, 30° up: the sun lands in the sky there.
+    await page.mouse.click(100, 60);
+    const after = { sun_el: await control('sun_el'), sun_az: await control('sun_az') };
+    assert.ok(after.sun_el > 20 && after.sun_el < 60, `sun_el ${before.sun_el} → ${after.sun_el}`);
+    assert.notEqual(after.sun_az, before.sun_az);
+    // The view stays where it was: its azimuth is measured from the sun's and is moved with it.
+    const px = await picture();
+    assert.ok(Math.max(...px.map((p) => Math.max(...p))) > 10, 'black picture');
+  });
+});
+
+test('play animates the time of day and pause stops it', async () => {
+  await setNumber('sun_el', 20);
+  await page.locator('#play').click();
+  assert.match(await page.locator('#play').textContent(), /Pause/);
+  // One simulated hour per second of page time.
+  await page.waitForFunction(`Math.abs((${CONTROL})('sun_el') - 20) > 1`, null, { timeout: 30_000 });
+  await page.locator('#play').click();
+  assert.match(await page.locator('#play').textContent(), /Play/);
+  const stopped = await control('sun_el');
+  await page.waitForTimeout(500);
+  assert.equal(await control('sun_el'), stopped);
+});
+
+test('the screenshot button downloads the picture as a PNG', async () => {
+  const [download] = await Promise.all([page.waitForEvent('download'), page.locator('#screenshot').click()]);
+  assert.match(download.suggestedFilename(), /^skyscatter-earth\.png$/);
+  const { readFile } = await import('node:fs/promises');
+  const png = await readFile(await download.path());
+  assert.deepEqual([...png.subarray(1, 4)], [0x50, 0x4e, 0x47], 'PNG signature');
+  // IHDR: width and height, big-endian, at bytes 16 and 20: the canvas's size.
+  assert.equal(png.readUInt32BE(16), 320);
+  assert.equal(png.readUInt32BE(20), 180);
+  assert.ok(png.length > 1000, `${png.length} bytes`);
+});
+
 test('every preset loads and draws', async () => {
   const names = await page.locator('#preset option').evaluateAll((os) => os.map((o) => o.value));
   assert.ok(names.length >= 7, `presets ${names}`);
