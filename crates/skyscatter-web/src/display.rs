@@ -17,6 +17,26 @@ struct ToneMapUniforms {
 /// implementation and hold the sun's disc (about 10⁵ W m⁻² sr⁻¹ nm⁻¹) without overflow.
 pub const RADIANCE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 
+/// A `size` texture of linear radiance that a compute pass writes and a later pass reads.
+pub fn radiance_texture(
+    device: &wgpu::Device,
+    label: &str,
+    size: wgpu::Extent3d,
+) -> (wgpu::Texture, wgpu::TextureView) {
+    let texture = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size,
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: RADIANCE_FORMAT,
+        usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING,
+        view_formats: &[],
+    });
+    let view = texture.create_view(&Default::default());
+    (texture, view)
+}
+
 pub struct Display {
     pipeline: wgpu::RenderPipeline,
     layout: wgpu::BindGroupLayout,
@@ -109,17 +129,7 @@ impl Display {
         queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&u));
         let size = wgpu::Extent3d { width, height, depth_or_array_layers: 1 };
         if self.radiance.as_ref().is_none_or(|(t, _, _)| t.size() != size) {
-            let texture = device.create_texture(&wgpu::TextureDescriptor {
-                label: Some("radiance"),
-                size,
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: RADIANCE_FORMAT,
-                usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING,
-                view_formats: &[],
-            });
-            let view = texture.create_view(&Default::default());
+            let (texture, view) = radiance_texture(device, "radiance", size);
             let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("display"),
                 layout: &self.layout,

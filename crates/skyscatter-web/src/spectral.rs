@@ -3,7 +3,7 @@
 //! to a per-pixel sum; the last batch converts the sum to linear sRGB in cd m⁻² in the display's
 //! radiance texture. The host's `render_spectral` (skyscatter-gpu) sums the same way on the CPU.
 
-use crate::display::RADIANCE_FORMAT;
+use crate::display::{radiance_texture, RADIANCE_FORMAT};
 use crate::spectral_wgsl::{self, WORKGROUP_SIZE};
 use bytemuck::{Pod, Zeroable};
 use skyscatter::spectrum::SpectralSampling;
@@ -126,17 +126,7 @@ impl Spectral {
     ) {
         let size = wgpu::Extent3d { width, height, depth_or_array_layers: 1 };
         if self.targets.as_ref().is_none_or(|(t, _, _)| t.size() != size) {
-            let texture = device.create_texture(&wgpu::TextureDescriptor {
-                label: Some("spectral batch radiance"),
-                size,
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: RADIANCE_FORMAT,
-                usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING,
-                view_formats: &[],
-            });
-            let view = texture.create_view(&Default::default());
+            let (texture, view) = radiance_texture(device, "spectral batch radiance", size);
             let sum = device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("spectral xyz sum"),
                 size: 16 * width as u64 * height as u64,
