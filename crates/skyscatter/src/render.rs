@@ -179,11 +179,12 @@ impl SkyView {
 }
 
 /// Steps per sky-view texel. With the quadratic crowding of `march_steps` and exact per-step
-/// integration, 32 steps stay within 0.1 % of the 64-step march (`sky_view_path_matches_march`).
+/// integration, 32 steps stay within 0.1 % of the 64-step march (`sky_view_path_matches_the_march`).
 pub const SKY_VIEW_STEPS: usize = 32;
 
-/// The CPU sky-view table size: twice the GPU's in each direction, so the CPU fast path stays
-/// within 0.5 % of the brute-force march (measured by `lut_path_matches_march`).
+/// The CPU sky-view table size as a multiple of the GPU's in each direction: 1, the same
+/// 192 × 108 table, which keeps the CPU fast path within 0.5 % of the brute-force march
+/// (`tests/scenes.rs`, `sky_view_path_matches_the_march`) and draws what the GPU draws.
 pub const CPU_SKY_VIEW_SCALE: usize = 1;
 
 /// Renders rows of linear radiance for a scene and camera.
