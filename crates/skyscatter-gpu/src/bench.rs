@@ -38,6 +38,14 @@ fn median(mut v: Vec<f64>) -> f64 {
     }
 }
 
+/// Submit `encoder` and wait for the queue to be idle: the host clock around both. units: ms.
+fn blocking_submit_ms(gpu: &Gpu, encoder: wgpu::CommandEncoder) -> f64 {
+    let start = std::time::Instant::now();
+    gpu.queue.submit([encoder.finish()]);
+    gpu.wait();
+    start.elapsed().as_secs_f64() * 1e3
+}
+
 /// The benchmark scene: `earth` at 1920 × 1080, either path.
 pub fn bench_scene(path: Path, width: u32, height: u32) -> Result<Scene, Error> {
     let mut scene = presets::scene("earth")?;
@@ -95,10 +103,7 @@ pub fn time_frames(
             encoder.resolve_query_set(q, 0..queries, &resolve, 0);
             encoder.copy_buffer_to_buffer(&resolve, 0, &readback, 0, queries as u64 * 8);
         }
-        let start = std::time::Instant::now();
-        gpu.queue.submit([encoder.finish()]);
-        gpu.wait();
-        let host_ms = start.elapsed().as_secs_f64() * 1e3;
+        let host_ms = blocking_submit_ms(gpu, encoder);
         if frame == 0 {
             continue; // warm-up: pipeline caches, first-use allocations
         }
@@ -122,11 +127,9 @@ pub fn time_frames(
             for frame in 0..frames + 1 {
                 let mut encoder = gpu.device.create_command_encoder(&Default::default());
                 renderer.record_pass(&mut encoder, pass, &view);
-                let start = std::time::Instant::now();
-                gpu.queue.submit([encoder.finish()]);
-                gpu.wait();
+                let ms = blocking_submit_ms(gpu, encoder);
                 if frame > 0 {
-                    times.push(start.elapsed().as_secs_f64() * 1e3);
+                    times.push(ms);
                 }
             }
             host_passes.push((pass, median(times)));

@@ -96,17 +96,14 @@ pub fn lift_off_surfaces(scene: &Scene, camera: DVec3) -> DVec3 {
 
 /// Whether two frames have the same sky-view LUT: equal uniforms but for the camera's
 /// orientation and picture size (the table is in the camera's local frame, `SkyViewFrame`), and
-/// the same pipelines.
+/// the same pipelines (the sky-view column split is one of the uniforms).
 fn same_sky_view(a: &Frame, b: &Frame) -> bool {
     let strip = |f: &Frame| {
         let mut u = f.uniforms;
         u.camera = bytemuck::Zeroable::zeroed();
         u
     };
-    a.path == b.path
-        && a.shape == b.shape
-        && a.uniforms.sky_view_exact_from_column == b.uniforms.sky_view_exact_from_column
-        && bytemuck::bytes_of(&strip(a)) == bytemuck::bytes_of(&strip(b))
+    a.path == b.path && a.shape == b.shape && bytemuck::bytes_of(&strip(a)) == bytemuck::bytes_of(&strip(b))
 }
 
 struct Table {
@@ -343,16 +340,6 @@ impl SkyRenderer {
             Pass::RenderSkyView if sunlight.ground_sunlit() => vec![(shape.sunlit(), size)],
             _ => vec![(shape, size)],
         }
-    }
-
-    /// The pipelines of the prepared frame: pass, and whether it runs with the light paths
-    /// specialised to the table (for benchmarks and tests).
-    pub fn specialisation(&self) -> Vec<(Pass, Vec<bool>)> {
-        let frame = self.frame();
-        self.passes()
-            .into_iter()
-            .map(|p| (p, self.dispatches(p, frame).iter().map(|d| !d.0.exact_light_paths).collect()))
-            .collect()
     }
 
     pub fn device(&self) -> &wgpu::Device {
@@ -613,12 +600,12 @@ impl SkyRenderer {
         target: &wgpu::TextureView,
         timing: Option<(&wgpu::QuerySet, u32)>,
     ) {
-        for (k, pass) in self.passes().into_iter().enumerate() {
+        let passes = self.passes();
+        for (k, &pass) in passes.iter().enumerate() {
             let t = timing.map(|(q, first)| (q, first + 2 * k as u32));
             self.record_pass_timed(encoder, pass, target, t);
         }
-        let built = self.passes().contains(&Pass::SkyViewLut);
-        self.sky_view_current.store(built, std::sync::atomic::Ordering::Relaxed);
+        self.sky_view_current.store(passes.contains(&Pass::SkyViewLut), std::sync::atomic::Ordering::Relaxed);
     }
 
     /// Aerial perspective over the caller's geometry: `color_out = color_in · T + L` per pixel,
