@@ -359,7 +359,6 @@ impl SkyRenderer {
             {
                 vec![(shape.sunlit(), size)]
             }
-            Pass::RenderSkyView if sunlight.ground_sunlit() => vec![(shape.sunlit(), size)],
             _ => vec![(shape, size)],
         }
     }

@@ -116,8 +116,6 @@ impl SceneShape {
 pub struct Sunlight {
     /// The sun's zenith angle at the camera. units: rad.
     zenith: f64,
-    /// acos(R_p / r_c): the farthest ground point the camera sees. units: rad.
-    ground_reach: f64,
     /// acos(R_p / r_c) + acos(R_p / R_a): the farthest point of a view ray that grazes the
     /// ground and climbs to the top of the shell. units: rad.
     ray_reach: f64,
@@ -144,7 +142,6 @@ impl Sunlight {
         let ground_reach = (r_p / r_c.max(r_p)).acos();
         Some(Sunlight {
             zenith: (rel.dot(light.direction) / r_c).clamp(-1.0, 1.0).acos(),
-            ground_reach,
             ray_reach: ground_reach + (r_p / r_a).acos(),
             bottom_radius: r_p,
             refraction: atmosphere.refraction.is_some(),
@@ -160,11 +157,6 @@ impl Sunlight {
         let (sin_z, cos_z) = self.zenith.sin_cos();
         let far = reach.cos() * cos_z + reach.sin() * cos_phi * sin_z;
         cos_z.min(far) > HORIZON_MARGIN.sin()
-    }
-
-    /// The ground the camera sees (the surface pixels of `render_sky_view`).
-    pub fn ground_sunlit(&self) -> bool {
-        self.sunlit(self.ground_reach, -1.0)
     }
 
     /// The aerial-perspective froxels, out to `distance_m` from the camera (a chord of that
@@ -203,10 +195,10 @@ mod tests {
     #[test]
     fn a_daylit_ground_sky_needs_only_the_table() {
         // From Earth's ground the view rays reach acos(6360/6460) = 10.1° from the camera, so a
-        // sun 30° up lights all of them, and the ground in view is within 0.05°.
+        // sun 30° up lights all of them.
         let s = sunlight("earth", 30.0).unwrap();
         assert_eq!(s.sky_view_exact_from_column(SKY_VIEW_LUT_WIDTH as u32), SKY_VIEW_LUT_WIDTH as u32);
-        assert!(s.ground_sunlit() && s.froxels_sunlit(f64::from(AERIAL_PERSPECTIVE_DISTANCE_M)));
+        assert!(s.froxels_sunlit(f64::from(AERIAL_PERSPECTIVE_DISTANCE_M)));
     }
 
     #[test]
@@ -219,10 +211,9 @@ mod tests {
         let split = s.sky_view_exact_from_column(w);
         let half = ((w - 1) as f64 * 0.5f64.sqrt()) as u32; // cos φ = 0
         assert!(split > half && split < w, "split {split} of {w}");
-        assert!(s.ground_sunlit());
         let set = sunlight("earth-reference", -1.0).unwrap();
         assert_eq!(set.sky_view_exact_from_column(w), 0);
-        assert!(!set.ground_sunlit());
+        assert!(!set.froxels_sunlit(f64::from(AERIAL_PERSPECTIVE_DISTANCE_M)));
     }
 
     #[test]
@@ -232,7 +223,7 @@ mod tests {
         for sun in [30.0, 5.0, -1.0, -12.0] {
             let s = sunlight("earth", sun).unwrap();
             assert_eq!(s.sky_view_exact_from_column(w), w, "sun {sun}°");
-            assert!(s.ground_sunlit() && s.froxels_sunlit(f64::from(AERIAL_PERSPECTIVE_DISTANCE_M)));
+            assert!(s.froxels_sunlit(f64::from(AERIAL_PERSPECTIVE_DISTANCE_M)));
         }
     }
 

@@ -91,8 +91,10 @@ impl CameraRig {
     }
 }
 
-/// Hillaire 2020 §5.3 sky-view LUT for one camera and one sun: in-scattered radiance over view
-/// directions in the camera's local frame, azimuth measured from the sun.
+/// Hillaire 2020 §5.3 sky-view LUT for one camera and one sun: the radiance over view
+/// directions in the camera's local frame, azimuth measured from the sun. Above the horizon
+/// it is the in-scattering; below, the in-scattering plus the ground's radiance attenuated by
+/// the air in front of it (for a uniform spherical ground, a function of the direction alone).
 pub struct SkyView {
     table: Table2,
     up: Direction,
@@ -138,14 +140,25 @@ impl SkyView {
             let Some((t0, t1)) = ray_sphere_segment(rel, dir, Position::ZERO, atmosphere.top_radius) else {
                 return Spectrum::ZERO;
             };
-            let t_end = ray_sphere_first_hit(rel, dir, Position::ZERO, rb).unwrap_or(t1);
-            ctx.in_scattering(0, position + dir * t0, dir, t_end.min(t1) - t0, &ctx.lights, SKY_VIEW_STEPS).0
+            let ground = ray_sphere_first_hit(rel, dir, Position::ZERO, rb).filter(|&t| t < t1);
+            let t_end = ground.unwrap_or(t1);
+            let (in_scattered, transmittance) =
+                ctx.in_scattering(0, position + dir * t0, dir, t_end - t0, &ctx.lights, SKY_VIEW_STEPS);
+            // The ground seen along dir depends on dir alone (one uniform sphere): its sunlit,
+            // sky-lit radiance through the air in front of it is baked into the lower rows, so a
+            // ground pixel costs what a sky pixel does (one table sample).
+            match ground {
+                Some(t) => in_scattered + transmittance * ctx.surface_radiance(0, position + dir * t),
+                None => in_scattered,
+            }
         });
         Self { table, up, sun_horizontal, r, bottom_radius: rb }
     }
 
-    /// Radiance along `dir` from the camera: the table's in-scattering, plus the ground seen
-    /// through the transmittance LUT, plus the sun disc.
+    /// Radiance along `dir` from the camera: the table (in-scattering, and below the horizon the
+    /// ground through the air in front of it), plus the sun disc. `transmittance` is to the top
+    /// of the atmosphere for a sky ray; for a ground ray it is T(camera → ground) from the
+    /// transmittance LUT.
     pub fn radiance(&self, ctx: &Context, position: Position, dir: Direction) -> RaySample {
         let mu = dir.dot(self.up);
         let horizontal = dir - self.up * mu;
@@ -159,17 +172,13 @@ impl SkyView {
         let mut sample = RaySample { diffuse: self.table.sample_clamped(u, v, rows), ..Default::default() };
         let tables = ctx.tables[0].as_ref().expect("sky view has tables");
         if ground {
-            let body = &ctx.scene.bodies[0];
             let t = crate::lut::distance_to_bottom_atmosphere_boundary(self.bottom_radius, self.r, mu);
-            let g = position + dir * t;
-            let n = (g - body.centre_m).normalize();
+            let n = (self.up * self.r + dir * t).normalize();
             // T(camera → ground) = T(ground → top) / T(camera → top), both along −dir (Bruneton
             // 2017, GetTransmittance).
             let t_ground = tables.transmittance_to_top(self.bottom_radius, -dir.dot(n));
             let t_camera = tables.transmittance_to_top(self.r, -mu);
-            let t_view = (t_ground / t_camera.max(Spectrum::splat(1e-30))).min(Spectrum::ONE);
-            sample.transmittance = t_view;
-            sample.diffuse += t_view * ctx.surface_radiance(0, g);
+            sample.transmittance = (t_ground / t_camera.max(Spectrum::splat(1e-30))).min(Spectrum::ONE);
         } else {
             sample.transmittance = tables.transmittance_to_top(self.r, mu);
             if ctx.scene.render.sun_disc {

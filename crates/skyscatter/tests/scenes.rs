@@ -147,15 +147,22 @@ fn sky_view_path_matches_the_march() {
     // The fast path against the reference over a whole picture: the same model, the sky-view
     // table's interpolation being the only difference. The thresholds are those the GPU must
     // meet against the CPU (40 dB sRGB PSNR, 1 % mean relative error over pixels above 1 % of
-    // the maximum), since the GPU's LUT path shares this approximation.
-    for (sun, model) in
-        [(60.0, CameraModel::Perspective), (2.0, CameraModel::Perspective), (20.0, CameraModel::Equirect)]
-    {
-        eprintln!("sky-view vs march, sun {sun}°, {model:?}:");
+    // the maximum), since the GPU's LUT path shares this approximation. The ground is baked
+    // into the table's lower rows, so the last cases look down on it from an aircraft, once in
+    // daylight and once with the sun low enough that the far ground is in twilight.
+    for (sun, model, altitude_m, view_elevation_deg) in [
+        (60.0, CameraModel::Perspective, 2.0, 20.0),
+        (2.0, CameraModel::Perspective, 2.0, 20.0),
+        (20.0, CameraModel::Equirect, 2.0, 20.0),
+        (40.0, CameraModel::Perspective, 10_000.0, -30.0),
+        (1.0, CameraModel::Equirect, 10_000.0, 0.0),
+    ] {
+        eprintln!("sky-view vs march, sun {sun}°, {model:?}, {altitude_m} m up:");
         let mut scene = presets::scene("earth").unwrap();
         scene.suns[0].elevation_deg = sun;
+        scene.observer.altitude_m = altitude_m;
         scene.camera.model = model;
-        scene.camera.view_elevation_deg = 20.0;
+        scene.camera.view_elevation_deg = view_elevation_deg;
         (scene.camera.width, scene.camera.height) = if model == CameraModel::Equirect { (128, 64) } else { (96, 54) };
         let mut fast = scene.clone();
         fast.render.path = RenderPath::SkyView;

@@ -8,8 +8,7 @@ fn render_sky_view(@builtin(global_invocation_id) id: vec3<u32>) {
     let ray = camera_ray(id.x, id.y);
     var l = Spectrum(0.0);
     if (ray.w > 0.0) {
-        let s = sky_view_radiance(ray.xyz);
-        l = s.diffuse + s.sun;
+        l = sky_view_radiance(ray.xyz);
     }
     textureStore(output, id.xy, vec4<f32>(l, 1.0));
 }

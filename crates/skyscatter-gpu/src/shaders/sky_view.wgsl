@@ -11,14 +11,14 @@ fn sample_sky_view(uv: vec2<f32>, row0: u32, row1: u32) -> Spectrum {
     return bilinear_mix(a, b, c, d, t.f);
 }
 
-/// `SkyView::radiance`: the table's in-scattering, the ground seen through the transmittance
-/// LUT, the sun disc.
-fn sky_view_radiance(dir: Direction) -> RaySample {
+/// `SkyView::radiance`: the table (in-scattering, and the ground through the air in front of
+/// it), and above the horizon the sun disc through T(camera → top): the total radiance, as the
+/// per-pixel pass draws it (no transmittance: its table reads are what a pixel costs).
+fn sky_view_radiance(dir: Direction) -> Spectrum {
     let frame = scene.sky_view;
     let up = frame.up.xyz;
     let r = frame.up.w;
-    let body = scene.bodies[0];
-    let rb = body.atmosphere.bottom_radius;
+    let rb = scene.bodies[0].atmosphere.bottom_radius;
     let mu = dot(dir, up);
     let horizontal = dir - up * mu;
     let hl = length(horizontal);
@@ -34,24 +34,9 @@ fn sky_view_radiance(dir: Direction) -> RaySample {
     if (ground) {
         rows = vec2<u32>(half, size.y - 1u);
     }
-    var sample = RaySample(sample_sky_view(uv, rows.x, rows.y), Spectrum(0.0), Spectrum(1.0));
-    // Sky: T(camera → top) along dir. Ground: T(camera → ground) = T(ground → top) / T(camera →
-    // top), both along −dir. Both sides are written with one shared lookup of T(· → top) because
-    // software GPUs run both sides of a branch (shape.rs): three table reads become two.
-    let t = distance_to_bottom_atmosphere_boundary(rb, r, mu);
-    let g = dir * t;
-    let n = normalize(g - body.centre.xyz);
-    let from_ground = transmittance_to_top(0u, select(r, rb, ground), select(mu, -dot(dir, n), ground));
-    if (ground) {
-        let t_camera = transmittance_to_top(0u, r, -mu);
-        let t_view = min(from_ground / max(t_camera, Spectrum(1e-30)), Spectrum(1.0));
-        sample.transmittance = t_view;
-        sample.diffuse += t_view * surface_radiance(0u, g);
-    } else {
-        sample.transmittance = from_ground;
-        if (scene.sun_disc != 0u) {
-            sample.sun = sample.transmittance * sun_disc_radiance(Position(0.0), dir);
-        }
+    var l = sample_sky_view(uv, rows.x, rows.y);
+    if (!ground && scene.sun_disc != 0u) {
+        l += transmittance_to_top(0u, r, mu) * sun_disc_radiance(Position(0.0), dir);
     }
-    return sample;
+    return l;
 }

@@ -1,5 +1,6 @@
-// Pass: the sky-view LUT (`SkyView::build`): in-scattered radiance over view directions in the
-// camera's local frame, azimuth from the sun, for body 0 with the camera inside its atmosphere.
+// Pass: the sky-view LUT (`SkyView::build`): radiance over view directions in the camera's
+// local frame, azimuth from the sun, for body 0 with the camera inside its atmosphere; below the
+// horizon the ground seen through the air is included.
 
 @compute @workgroup_size(WORKGROUP_SIZE_2D, WORKGROUP_SIZE_2D, 1)
 fn build_sky_view_lut(@builtin(global_invocation_id) invocation: vec3<u32>) {
@@ -34,8 +35,14 @@ fn build_sky_view_lut(@builtin(global_invocation_id) invocation: vec3<u32>) {
     var l = Spectrum(0.0);
     if (seg.hit) {
         let ground = ray_sphere_first_hit(rel, dir, Position(0.0), rb);
-        let t_end = select(seg.t_far, ground.t_near, ground.hit);
-        l = in_scattering(0u, dir * seg.t_near, dir, min(t_end, seg.t_far) - seg.t_near, SKY_VIEW_STEPS).radiance;
+        let on_ground = ground.hit && ground.t_near < seg.t_far;
+        let t_end = select(seg.t_far, ground.t_near, on_ground);
+        let m = in_scattering(0u, dir * seg.t_near, dir, t_end - seg.t_near, SKY_VIEW_STEPS);
+        l = m.radiance;
+        // The ground's radiance through the air in front of it, baked into the lower rows.
+        if (on_ground) {
+            l += m.transmittance * surface_radiance(0u, dir * ground.t_near);
+        }
     }
     textureStore(sky_view_lut_out, id.xy, vec4<f32>(l, 1.0));
 }
