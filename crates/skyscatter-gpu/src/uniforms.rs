@@ -141,6 +141,20 @@ pub struct SkyViewFrame {
     pub up: [f32; 4],
     pub sun_horizontal: [f32; 4],
     pub sun_side: [f32; 4],
+    /// Light 0's disc as the camera sees it.
+    pub disc: ApparentDisc,
+}
+
+/// `skyscatter::refraction::ApparentDisc` (its limb darkening is the light's own).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct ApparentDisc {
+    /// xyz: where the disc's centre is seen; w: sin α.
+    pub centre: [f32; 4],
+    /// xyz: unit vector toward the zenith, perpendicular to the centre; w: the stretch 1 + δ′.
+    pub vertical: [f32; 4],
+    /// xyz: radiance at the disc's centre. units: irradiance sr⁻¹.
+    pub centre_radiance: [f32; 4],
 }
 
 /// How `apply_aerial_perspective` turns a depth value into a distance.
@@ -350,10 +364,24 @@ pub fn scene_uniforms(
             }
             let sun_horizontal = sun_horizontal.normalize();
             let sun_side = up.cross(sun_horizontal);
+            let table = b.atmosphere.as_ref().and_then(|a| a.refraction_table());
+            let disc = skyscatter::refraction::ApparentDisc::seen_from(
+                table,
+                rel,
+                l.direction,
+                l.angular_radius,
+                l.disc_radiance(),
+                &l.limb_darkening,
+            );
             u.sky_view = SkyViewFrame {
                 up: v4(up, r as f32),
                 sun_horizontal: v4(sun_horizontal, 0.0),
                 sun_side: v4(sun_side, 0.0),
+                disc: ApparentDisc {
+                    centre: v4(disc.centre, disc.sin_angular_radius as f32),
+                    vertical: v4(disc.vertical, disc.stretch as f32),
+                    centre_radiance: v4(disc.centre_radiance, 0.0),
+                },
             };
         }
     }
@@ -381,7 +409,8 @@ pub fn host_layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> 
         host_layout!(Body: centre, albedo, has_atmosphere, pad0, pad1, pad2, atmosphere),
         host_layout!(Light: direction, irradiance, disc_radiance, position, limb_darkening),
         host_layout!(Camera: forward, right, up, width, height, pad0, pad1),
-        host_layout!(SkyViewFrame: up, sun_horizontal, sun_side),
+        host_layout!(ApparentDisc: centre, vertical, centre_radiance),
+        host_layout!(SkyViewFrame: up, sun_horizontal, sun_side, disc),
         host_layout!(DepthProjection: near, far, reversed, aerial_perspective_distance),
         host_layout!(
             SceneUniforms: camera,

@@ -438,10 +438,17 @@ impl RefractionTable {
         at(row.i).lerp(at(row.i + 1), row.f)
     }
 
+    /// The apparent zenith angle of the ground-grazing view ray from radius r: rays past it
+    /// meet the ground. units: rad.
+    pub fn apparent_horizon_zenith_angle(&self, r: Length) -> Angle {
+        let (i, f) = node_position(self.row_unit(r), REFRACTION_LUT_SUNLIGHT_ROWS);
+        self.apparent_horizon[i] + f * (self.apparent_horizon[i + 1] - self.apparent_horizon[i])
+    }
+
     /// The bending of the ray seen from radius r at apparent zenith angle `zenith`. units: rad.
     pub fn apparent_bending(&self, r: Length, zenith: Angle) -> Angle {
         let (i, f) = node_position(self.row_unit(r), REFRACTION_LUT_SUNLIGHT_ROWS);
-        let z_max = self.apparent_horizon[i] + f * (self.apparent_horizon[i + 1] - self.apparent_horizon[i]);
+        let z_max = self.apparent_horizon_zenith_angle(r);
         // Past the grazing ray a view ray meets the ground; the caller knows, and gets the
         // grazing ray's bending, continuous at the limit.
         let (j, fj) = node_position((1.0 - zenith / z_max).max(0.0).sqrt(), REFRACTION_LUT_WIDTH);
@@ -696,6 +703,117 @@ pub fn geometric_from_apparent_direction(table: &RefractionTable, x: Position, d
     // Toward the centre, in the plane of x and dir.
     let toward = (-x - dir * (-x).dot(dir)).normalize_or_zero();
     (dir * delta.cos() + toward * delta.sin()).normalize()
+}
+
+/// A sun's disc as one camera inside a body's shell sees it, for drawing it over a table per
+/// pixel at the cost of a few multiplications (the sky-view path's `SkyView::radiance` and
+/// `sky_view.wgsl`; the march draws the exact disc, `Context::sun_disc_radiance`).
+///
+/// Refraction bends each view ray by δ(z) at its apparent zenith angle z, so the light seen at z
+/// comes from z + δ(z). About the disc's apparent centre z_c (z_c + δ(z_c) = the geometric
+/// zenith angle) that map is linearised: an apparent elevation offset Δ comes from (1 + δ′) Δ,
+/// the azimuth is unchanged, and the line is the one through the upper limb and the lowest
+/// visible point (the lower limb, or the horizon once that has set), so both are drawn where
+/// they are and the flattening (about 1/5 at the horizon) is right. Without refraction δ = 0 and
+/// the disc is exact. The residual is the curvature of δ over the disc: at Earth's horizon about
+/// 0.1′ (`the_linearised_disc_matches_the_exact_one`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ApparentDisc {
+    /// Where the disc's centre is seen.
+    pub centre: Direction,
+    /// Unit vector perpendicular to `centre`, toward the zenith, in its vertical plane.
+    pub vertical: Direction,
+    /// 1 + δ′: the geometric angle per apparent angle along `vertical`.
+    pub stretch: Number,
+    /// sin α, α the disc's angular radius.
+    pub sin_angular_radius: Number,
+    /// Radiance at the disc's centre, I(1) = E / (Ω ⟨I⟩/I(1)). units: irradiance sr⁻¹.
+    pub centre_radiance: Spectrum,
+    pub limb_darkening: LimbDarkening,
+}
+
+impl ApparentDisc {
+    /// The disc of a parallel light from direction `omega_s` (angular radius `alpha`, mean
+    /// radiance `disc_radiance`) seen from `x` (relative to the body's centre, inside its shell),
+    /// bent by `table` when the air refracts.
+    pub fn seen_from(
+        table: Option<&RefractionTable>,
+        x: Position,
+        omega_s: Direction,
+        alpha: Angle,
+        disc_radiance: Spectrum,
+        limb_darkening: &LimbDarkening,
+    ) -> Self {
+        let d = x.length();
+        let up = x / d;
+        let z_g = up.dot(omega_s).clamp(-1.0, 1.0).acos();
+        let (z_c, stretch) = match table {
+            Some(table) => {
+                let r = d.clamp(table.bottom_radius, table.top_radius);
+                let delta = |z: Angle| table.apparent_bending(r, z.clamp(0.0, PI));
+                // The apparent zenith angle of light from geometric zenith angle `target`:
+                // z + δ(z) grows with z (δ′ > −1 in any non-ducting air), so bisect.
+                let apparent = |target: Angle| {
+                    let (mut lo, mut hi) = ((target - table.max_bending()).max(0.0), target.max(0.0));
+                    for _ in 0..60 {
+                        let mid = 0.5 * (lo + hi);
+                        if mid + delta(mid) < target {
+                            lo = mid;
+                        } else {
+                            hi = mid;
+                        }
+                    }
+                    0.5 * (lo + hi)
+                };
+                // The line through the upper limb and the lowest visible point of the disc (its
+                // lower limb, or the horizon when that has set): both drawn exactly.
+                let alpha_fit = alpha.max(1e-4);
+                let z_top = apparent(z_g - alpha_fit);
+                let z_bottom = apparent(z_g + alpha_fit).min(table.apparent_horizon_zenith_angle(r));
+                if z_bottom > z_top {
+                    let stretch = (z_bottom + delta(z_bottom) - (z_g - alpha_fit)) / (z_bottom - z_top);
+                    (z_top + alpha_fit / stretch, stretch)
+                } else {
+                    (apparent(z_g), 1.0)
+                }
+            }
+            None => (z_g, 1.0),
+        };
+        // The apparent centre: ω_s turned by z_g − z_c toward the zenith in its vertical plane.
+        let horizontal = omega_s - up * up.dot(omega_s);
+        let h = horizontal.length();
+        let (centre, vertical) = if h > 1e-12 {
+            let e = horizontal / h;
+            let (s, c) = z_c.sin_cos();
+            let centre = up * c + e * s;
+            (centre, up * s - e * c)
+        } else {
+            (omega_s, crate::geometry::orthonormal_basis(omega_s).0)
+        };
+        ApparentDisc {
+            centre,
+            vertical,
+            stretch,
+            sin_angular_radius: alpha.sin(),
+            centre_radiance: disc_radiance / limb_darkening.disc_mean(),
+            limb_darkening: *limb_darkening,
+        }
+    }
+
+    /// The disc's radiance seen along `dir`: the offset from the apparent centre, stretched
+    /// along the vertical back to the sky's geometric angles, limb darkened. As a chord c of the
+    /// unit sphere, sin γ = |c| √(1 − |c|²/4): no trigonometry per pixel.
+    pub fn radiance(&self, dir: Direction) -> Spectrum {
+        let d = dir - self.centre;
+        let c = d + self.vertical * (d.dot(self.vertical) * (self.stretch - 1.0));
+        let c2 = c.length_squared();
+        let s = (c2 * (1.0 - 0.25 * c2)).max(0.0).sqrt() / self.sin_angular_radius;
+        // c² < 2: the near hemisphere, where sin γ grows with γ.
+        if !(s < 1.0 && c2 < 2.0) {
+            return Spectrum::ZERO;
+        }
+        self.centre_radiance * self.limb_darkening.intensity((1.0 - s * s).sqrt())
+    }
 }
 
 /// An atmosphere's `RefractionTable`, traced on first use (`Atmosphere::refraction_table`).

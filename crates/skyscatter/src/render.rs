@@ -6,6 +6,7 @@ use crate::lut::{
     mu_cos_phi_from_sky_view_uv, ray_intersects_ground, sky_view_uv_from_mu_cos_phi, Table2, SKY_VIEW_LUT_HEIGHT,
     SKY_VIEW_LUT_WIDTH,
 };
+use crate::refraction::ApparentDisc;
 use crate::scattering::{Context, RaySample};
 use crate::scene::{CameraModel, RenderPath, Scene};
 use crate::units::{Direction, Position, Spectrum, DEG, PI};
@@ -101,6 +102,8 @@ pub struct SkyView {
     sun_horizontal: Direction,
     r: f64,
     bottom_radius: f64,
+    /// The sun disc as the camera sees it (`ApparentDisc`), when the scene draws it.
+    disc: Option<ApparentDisc>,
 }
 
 impl SkyView {
@@ -152,14 +155,26 @@ impl SkyView {
                 None => in_scattered,
             }
         });
-        Self { table, up, sun_horizontal, r, bottom_radius: rb }
+        let light = &ctx.lights[0];
+        let disc = ctx.scene.render.sun_disc.then(|| {
+            ApparentDisc::seen_from(
+                atmosphere.refraction_table(),
+                rel,
+                omega_s,
+                light.angular_radius,
+                light.disc_radiance(),
+                &light.limb_darkening,
+            )
+        });
+        Self { table, up, sun_horizontal, r, bottom_radius: rb, disc }
     }
 
     /// Radiance along `dir` from the camera: the table (in-scattering, and below the horizon the
-    /// ground through the air in front of it), plus the sun disc. `transmittance` is to the top
+    /// ground through the air in front of it), plus the sun disc linearised about its apparent
+    /// centre (`ApparentDisc`). `transmittance` is to the top
     /// of the atmosphere for a sky ray; for a ground ray it is T(camera → ground) from the
     /// transmittance LUT.
-    pub fn radiance(&self, ctx: &Context, position: Position, dir: Direction) -> RaySample {
+    pub fn radiance(&self, ctx: &Context, dir: Direction) -> RaySample {
         let mu = dir.dot(self.up);
         let horizontal = dir - self.up * mu;
         let h = horizontal.length();
@@ -181,8 +196,8 @@ impl SkyView {
             sample.transmittance = (t_ground / t_camera.max(Spectrum::splat(1e-30))).min(Spectrum::ONE);
         } else {
             sample.transmittance = tables.transmittance_to_top(self.r, mu);
-            if ctx.scene.render.sun_disc {
-                sample.sun = sample.transmittance * ctx.sun_disc_radiance(position, dir);
+            if let Some(disc) = &self.disc {
+                sample.sun = sample.transmittance * disc.radiance(dir);
             }
         }
         sample
@@ -249,7 +264,7 @@ impl<'a> Renderer<'a> {
             return Spectrum::ZERO;
         };
         let s = match &self.sky_view {
-            Some(sv) => sv.radiance(self.ctx, self.rig.position, dir),
+            Some(sv) => sv.radiance(self.ctx, dir),
             None => self.ctx.radiance(self.rig.position, dir),
         };
         if self.include_sun {

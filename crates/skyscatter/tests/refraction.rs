@@ -92,3 +92,74 @@ fn the_setting_sun_is_drawn_at_its_refracted_flattened_position() {
     assert!((width - 0.5334).abs() < 0.005, "horizontal diameter {width}° (azimuths are not bent)");
     assert!(height < 0.9 * width && height > 0.6 * width, "height {height}° of width {width}°: not flattened");
 }
+
+#[test]
+fn the_linearised_disc_matches_the_exact_one() {
+    // The sky-view path draws the disc linearised about its apparent centre (`ApparentDisc`); the
+    // march bends every pixel's ray by the table. Over a fine grid round the disc the two must
+    // give the same light, centre and height. Tolerances: 0.5 % of the disc's light and 0.005°
+    // (0.3′, about 2 % of its radius) for the centre and the height; the grid step is 0.002°, and
+    // the curvature of δ over the disc at the horizon is a few arcseconds.
+    use skyscatter::refraction::ApparentDisc;
+    for altitude_m in [2.0, 10_000.0] {
+        for sun_deg in [45.0, 10.0, 2.0, 0.5, 0.0, -0.3, -0.5] {
+            let mut scene: Scene = presets::scene("earth").unwrap();
+            scene.suns[0].elevation_deg = sun_deg;
+            scene.suns[0].azimuth_deg = 90.0;
+            scene.observer.altitude_m = altitude_m;
+            let ctx = Context::new(scene).unwrap();
+            let body = &ctx.scene.bodies[0];
+            let o = ctx.scene.observer_position();
+            let light = &ctx.lights[0];
+            let table = body.atmosphere.as_ref().unwrap().refraction_table();
+            let disc = ApparentDisc::seen_from(
+                table,
+                o - body.centre_m,
+                light.direction,
+                light.angular_radius,
+                light.disc_radiance(),
+                &light.limb_darkening,
+            );
+            let centre_deg = disc.centre.z.asin() / DEG;
+            // Per disc: (light, light-weighted elevation, lowest and highest lit elevation).
+            let mut sums = [[0.0, 0.0, f64::INFINITY, f64::NEG_INFINITY]; 2];
+            let step = 0.002;
+            for i in 0..=600 {
+                let e_deg = centre_deg - 0.6 + i as f64 * step;
+                // Rays below the horizon meet the ground: neither path draws a disc there.
+                let e = e_deg * DEG;
+                for j in 0..=300 {
+                    let a = (90.0 - 0.3 + j as f64 * step) * DEG;
+                    let dir = Direction::new(a.sin() * e.cos(), a.cos() * e.cos(), e.sin());
+                    let rel = o - body.centre_m;
+                    if skyscatter::geometry::ray_hits_sphere(body.radius_m, rel.length(), dir.dot(rel.normalize())) {
+                        continue;
+                    }
+                    for (k, l) in [ctx.sun_disc_radiance(o, dir), disc.radiance(dir)].into_iter().enumerate() {
+                        let w = l.y * e.cos();
+                        sums[k][0] += w;
+                        sums[k][1] += w * e_deg;
+                        if w > 0.0 {
+                            sums[k][2] = sums[k][2].min(e_deg);
+                            sums[k][3] = sums[k][3].max(e_deg);
+                        }
+                    }
+                }
+            }
+            let [exact, linear] = sums;
+            if sun_deg < -0.4 && altitude_m < 100.0 && exact[0] == 0.0 {
+                assert_eq!(linear[0], 0.0, "sun {sun_deg}°: a set sun drawn");
+                continue;
+            }
+            let ratio = linear[0] / exact[0];
+            let (ce, cl) = (exact[1] / exact[0], linear[1] / linear[0]);
+            let (he, hl) = (exact[3] - exact[2], linear[3] - linear[2]);
+            println!(
+                "{altitude_m} m, sun {sun_deg}°: light ratio {ratio:.5}, centre {ce:.4}° vs {cl:.4}°, height {he:.3}° vs {hl:.3}°"
+            );
+            assert!((ratio - 1.0).abs() < 5e-3, "{altitude_m} m, sun {sun_deg}°: light ratio {ratio}");
+            assert!((ce - cl).abs() < 5e-3, "{altitude_m} m, sun {sun_deg}°: centre {ce}° vs {cl}°");
+            assert!((he - hl).abs() < 5e-3 + step, "{altitude_m} m, sun {sun_deg}°: height {he}° vs {hl}°");
+        }
+    }
+}

@@ -297,3 +297,17 @@ fn geometric_from_apparent_direction(atmosphere: u32, x: Position, dir: Directio
     toward = select(Direction(0.0), toward / lt, lt > 0.0);
     return normalize(dir * cos(delta) + toward * sin(delta));
 }
+
+/// `ApparentDisc::radiance`: the disc's radiance along `dir`, the offset from its apparent
+/// centre stretched along the vertical back to geometric angles; sin γ from the chord c,
+/// |c| √(1 − |c|²/4), so a pixel pays no trigonometry.
+fn apparent_disc_radiance(disc: ApparentDisc, limb_darkening: LimbDarkening, dir: Direction) -> Spectrum {
+    let d = dir - disc.centre.xyz;
+    let c = d + disc.vertical.xyz * (dot(d, disc.vertical.xyz) * (disc.vertical.w - 1.0));
+    let c2 = dot(c, c);
+    let s = sqrt(max(c2 * (1.0 - 0.25 * c2), 0.0)) / disc.centre.w;
+    // c² < 2: the near hemisphere, where sin γ grows with γ.
+    let inside = s < 1.0 && c2 < 2.0;
+    let mu = sqrt(max(1.0 - s * s, 0.0));
+    return select(Spectrum(0.0), disc.centre_radiance.xyz * intensity(limb_darkening, mu), inside);
+}

@@ -12,8 +12,9 @@ fn sample_sky_view(uv: vec2<f32>, row0: u32, row1: u32) -> Spectrum {
 }
 
 /// `SkyView::radiance`: the table (in-scattering, and the ground through the air in front of
-/// it), and above the horizon the sun disc through T(camera → top): the total radiance, as the
-/// per-pixel pass draws it (no transmittance: its table reads are what a pixel costs).
+/// it), and above the horizon the sun disc (`ApparentDisc`) through T(camera → top): the total
+/// radiance, as the per-pixel pass draws it (no transmittance returned: the table reads are
+/// what a pixel costs).
 fn sky_view_radiance(dir: Direction) -> Spectrum {
     let frame = scene.sky_view;
     let up = frame.up.xyz;
@@ -36,7 +37,7 @@ fn sky_view_radiance(dir: Direction) -> Spectrum {
     }
     var l = sample_sky_view(uv, rows.x, rows.y);
     if (!ground && scene.sun_disc != 0u) {
-        l += transmittance_to_top(0u, r, mu) * sun_disc_radiance(Position(0.0), dir);
+        l += transmittance_to_top(0u, r, mu) * apparent_disc_radiance(frame.disc, scene.lights[0].limb_darkening, dir);
     }
     return l;
 }

@@ -124,10 +124,20 @@ struct Camera {
 
 /// The sky-view LUT's frame (`render::SkyView`): the camera's local zenith (w = r), the sun's
 /// horizontal direction and the direction 90° from it.
+/// `ApparentDisc` (refraction.rs): light 0's disc as the sky-view camera sees it. centre.xyz:
+/// where its centre is seen, centre.w: sin α; vertical.xyz: toward the zenith, perpendicular
+/// to the centre, vertical.w: the stretch 1 + δ′; centre_radiance.xyz: I(1).
+struct ApparentDisc {
+    centre: vec4<f32>,
+    vertical: vec4<f32>,
+    centre_radiance: vec4<f32>,
+}
+
 struct SkyViewFrame {
     up: vec4<f32>,
     sun_horizontal: vec4<f32>,
     sun_side: vec4<f32>,
+    disc: ApparentDisc,
 }
 
 /// How a depth value becomes a distance in `apply_aerial_perspective`: x = near plane (m),
