@@ -153,7 +153,8 @@ pub struct ApparentDisc {
     pub centre: [f32; 4],
     /// xyz: unit vector toward the zenith, perpendicular to the centre; w: the stretch 1 + δ′.
     pub vertical: [f32; 4],
-    /// xyz: radiance at the disc's centre. units: irradiance sr⁻¹.
+    /// xyz: radiance at the disc's centre (units: irradiance sr⁻¹); w: the squared chord
+    /// 4 sin²(reach/2) within which a direction may see the disc (`ApparentDisc::reach`).
     pub centre_radiance: [f32; 4],
 }
 
@@ -380,7 +381,7 @@ pub fn scene_uniforms(
                 disc: ApparentDisc {
                     centre: v4(disc.centre, disc.sin_angular_radius as f32),
                     vertical: v4(disc.vertical, disc.stretch as f32),
-                    centre_radiance: v4(disc.centre_radiance, 0.0),
+                    centre_radiance: v4(disc.centre_radiance, (2.0 * (0.5 * disc.reach()).sin()).powi(2) as f32),
                 },
             };
         }

@@ -800,6 +800,12 @@ impl ApparentDisc {
         }
     }
 
+    /// An angle from `centre` beyond which `radiance` is zero: the apparent disc is α wide
+    /// across and α / stretch high. units: rad.
+    pub fn reach(&self) -> Angle {
+        1.001 * self.sin_angular_radius.asin() * self.stretch.recip().max(1.0)
+    }
+
     /// The disc's radiance seen along `dir`: the offset from the apparent centre, stretched
     /// along the vertical back to the sky's geometric angles, limb darkened. As a chord c of the
     /// unit sphere, sin γ = |c| √(1 − |c|²/4): no trigonometry per pixel.

@@ -298,16 +298,23 @@ fn geometric_from_apparent_direction(atmosphere: u32, x: Position, dir: Directio
     return normalize(dir * cos(delta) + toward * sin(delta));
 }
 
-/// `ApparentDisc::radiance`: the disc's radiance along `dir`, the offset from its apparent
-/// centre stretched along the vertical back to geometric angles; sin γ from the chord c,
-/// |c| √(1 − |c|²/4), so a pixel pays no trigonometry.
-fn apparent_disc_radiance(disc: ApparentDisc, limb_darkening: LimbDarkening, dir: Direction) -> Spectrum {
-    let d = dir - disc.centre.xyz;
-    let c = d + disc.vertical.xyz * (dot(d, disc.vertical.xyz) * (disc.vertical.w - 1.0));
+/// `ApparentDisc::radiance` for the sky-view frame's disc and light 0: the disc's radiance
+/// along `dir`, the offset from its apparent centre stretched along the vertical back to
+/// geometric angles; sin γ from the chord c, |c| √(1 − |c|²/4), so a pixel pays no
+/// trigonometry. The uniforms are read in place, with constant indices (Horner unrolled):
+/// software GPUs copy a struct passed by value, and index a copied array through memory, per
+/// pixel.
+fn sky_view_disc_radiance(dir: Direction) -> Spectrum {
+    let centre = scene.sky_view.disc.centre;
+    let vertical = scene.sky_view.disc.vertical;
+    let d = dir - centre.xyz;
+    let c = d + vertical.xyz * (dot(d, vertical.xyz) * (vertical.w - 1.0));
     let c2 = dot(c, c);
-    let s = sqrt(max(c2 * (1.0 - 0.25 * c2), 0.0)) / disc.centre.w;
+    let s = sqrt(max(c2 * (1.0 - 0.25 * c2), 0.0)) / centre.w;
     // c² < 2: the near hemisphere, where sin γ grows with γ.
     let inside = s < 1.0 && c2 < 2.0;
     let mu = sqrt(max(1.0 - s * s, 0.0));
-    return select(Spectrum(0.0), disc.centre_radiance.xyz * intensity(limb_darkening, mu), inside);
+    let a = &scene.lights[0].limb_darkening.coefficients;
+    let i = ((((a[5].xyz * mu + a[4].xyz) * mu + a[3].xyz) * mu + a[2].xyz) * mu + a[1].xyz) * mu + a[0].xyz;
+    return select(Spectrum(0.0), scene.sky_view.disc.centre_radiance.xyz * i, inside);
 }

@@ -16,16 +16,15 @@ fn sample_sky_view(uv: vec2<f32>, row0: u32, row1: u32) -> Spectrum {
 /// radiance, as the per-pixel pass draws it (no transmittance returned: the table reads are
 /// what a pixel costs).
 fn sky_view_radiance(dir: Direction) -> Spectrum {
-    let frame = scene.sky_view;
-    let up = frame.up.xyz;
-    let r = frame.up.w;
+    let up = scene.sky_view.up.xyz;
+    let r = scene.sky_view.up.w;
     let rb = scene.bodies[0].atmosphere.bottom_radius;
     let mu = dot(dir, up);
     let horizontal = dir - up * mu;
     let hl = length(horizontal);
     var cos_phi = 1.0;
     if (hl > 1e-12) {
-        cos_phi = clamp(dot(horizontal, frame.sun_horizontal.xyz) / hl, -1.0, 1.0);
+        cos_phi = clamp(dot(horizontal, scene.sky_view.sun_horizontal.xyz) / hl, -1.0, 1.0);
     }
     let size = sky_view_size();
     let uv = sky_view_uv_from_mu_cos_phi(rb, r, mu, cos_phi, size);
@@ -36,8 +35,11 @@ fn sky_view_radiance(dir: Direction) -> Spectrum {
         rows = vec2<u32>(half, size.y - 1u);
     }
     var l = sample_sky_view(uv, rows.x, rows.y);
-    if (!ground && scene.sun_disc != 0u) {
-        l += transmittance_to_top(0u, r, mu) * apparent_disc_radiance(frame.disc, scene.lights[0].limb_darkening, dir);
+    // Only near the disc: a branch every lane of a SIMD group skips costs nothing, and away
+    // from the sun all do (the transmittance and the disc are two thirds of a pixel's cost).
+    let to_disc = dir - scene.sky_view.disc.centre.xyz;
+    if (!ground && scene.sun_disc != 0u && dot(to_disc, to_disc) < scene.sky_view.disc.centre_radiance.w) {
+        l += transmittance_to_top(0u, r, mu) * sky_view_disc_radiance(dir);
     }
     return l;
 }
