@@ -29,6 +29,8 @@ pub enum Resource {
     /// The traced refraction of each body's atmosphere (`skyscatter::refraction`), computed on
     /// the host and uploaded: one layer per body.
     RefractionLut,
+    /// The display's tone map (`uniforms::ToneMap`), the caller's buffer.
+    ToneMap,
 }
 
 /// The LUTs' texel format: half floats cannot hold the 1e-4 transmittances of long paths.
@@ -55,6 +57,7 @@ pub const ALL_RESOURCES: &[Resource] = &[
     Resource::DepthIn,
     Resource::ColorOut,
     Resource::RefractionLut,
+    Resource::ToneMap,
 ];
 
 /// WGSL's name of a storage texel format.
@@ -94,6 +97,7 @@ impl Resource {
             Resource::DepthIn => "depth_in",
             Resource::ColorOut => "color_out",
             Resource::RefractionLut => "refraction_lut",
+            Resource::ToneMap => "tone_map",
         }
     }
 
@@ -123,6 +127,7 @@ impl Resource {
             Resource::Rays => format!("<storage, read> {name}: array<Ray>"),
             Resource::RadianceOut => format!("<storage, read_write> {name}: array<vec4<f32>>"),
             Resource::DepthIn => format!(" {name}: texture_depth_2d"),
+            Resource::ToneMap => format!("<uniform> {name}: ToneMap"),
         }
     }
 
@@ -132,6 +137,15 @@ impl Resource {
     }
 
     pub fn layout_entry(self, output: wgpu::TextureFormat) -> wgpu::BindGroupLayoutEntry {
+        self.layout_entry_in(output, wgpu::ShaderStages::COMPUTE)
+    }
+
+    /// `layout_entry` for the shader stages `visibility` (a render pass's fragment stage).
+    pub fn layout_entry_in(
+        self,
+        output: wgpu::TextureFormat,
+        visibility: wgpu::ShaderStages,
+    ) -> wgpu::BindGroupLayoutEntry {
         use wgpu::{BindingType, BufferBindingType, StorageTextureAccess, TextureSampleType, TextureViewDimension};
         let texture = |view_dimension| BindingType::Texture {
             sample_type: TextureSampleType::Float { filterable: false },
@@ -145,7 +159,7 @@ impl Resource {
         };
         let buffer = |ty| BindingType::Buffer { ty, has_dynamic_offset: false, min_binding_size: None };
         let ty = match self {
-            Resource::Scene => buffer(BufferBindingType::Uniform),
+            Resource::Scene | Resource::ToneMap => buffer(BufferBindingType::Uniform),
             Resource::TransmittanceLut | Resource::MultipleScatteringLut | Resource::RefractionLut => {
                 texture(TextureViewDimension::D2Array)
             }
@@ -169,6 +183,6 @@ impl Resource {
                 multisampled: false,
             },
         };
-        wgpu::BindGroupLayoutEntry { binding: self.binding(), visibility: wgpu::ShaderStages::COMPUTE, ty, count: None }
+        wgpu::BindGroupLayoutEntry { binding: self.binding(), visibility, ty, count: None }
     }
 }

@@ -105,9 +105,10 @@ pub fn read_buffer(gpu: &Gpu, buffer: &wgpu::Buffer) -> Vec<u8> {
     bytes
 }
 
-/// Copy an Rgba32Float texture to the host as RGB rows.
-pub fn read_rgba32f(gpu: &Gpu, texture: &wgpu::Texture, width: u32, height: u32) -> Vec<[f32; 3]> {
-    let row = width * 16;
+/// Copy a texture of `texel_bytes` per texel to the host: `height` rows of `width` texels each,
+/// unpadded.
+fn read_texels(gpu: &Gpu, texture: &wgpu::Texture, width: u32, height: u32, texel_bytes: u32) -> Vec<u8> {
+    let row = width * texel_bytes;
     let padded = row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
     let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("readback"),
@@ -135,12 +136,45 @@ pub fn read_rgba32f(gpu: &Gpu, texture: &wgpu::Texture, width: u32, height: u32)
     );
     gpu.queue.submit([encoder.finish()]);
     let bytes = read_buffer(gpu, &buffer);
-    let mut out = Vec::with_capacity((width * height) as usize);
-    for j in 0..height as usize {
-        let line: &[f32] = bytemuck::cast_slice(&bytes[j * padded as usize..j * padded as usize + row as usize]);
-        out.extend(line.chunks_exact(4).map(|p| [p[0], p[1], p[2]]));
-    }
-    out
+    (0..height as usize).flat_map(|j| bytes[j * padded as usize..j * padded as usize + row as usize].to_vec()).collect()
+}
+
+/// Copy an Rgba32Float texture to the host as RGB rows.
+pub fn read_rgba32f(gpu: &Gpu, texture: &wgpu::Texture, width: u32, height: u32) -> Vec<[f32; 3]> {
+    let bytes = read_texels(gpu, texture, width, height, 16);
+    bytemuck::cast_slice::<u8, f32>(&bytes).chunks_exact(4).map(|p| [p[0], p[1], p[2]]).collect()
+}
+
+/// The format `display_texture` holds: 8-bit display values, as a canvas.
+pub const DISPLAY_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+
+/// A `DISPLAY_FORMAT` render target of `width × height` with copy-out, for `record_display`.
+pub fn display_texture(device: &wgpu::Device, width: u32, height: u32) -> wgpu::Texture {
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("display picture"),
+        size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: DISPLAY_FORMAT,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        view_formats: &[],
+    })
+}
+
+/// Copy a `DISPLAY_FORMAT` texture to the host as RGB rows of 8-bit values.
+pub fn read_rgba8(gpu: &Gpu, texture: &wgpu::Texture, width: u32, height: u32) -> Vec<[u8; 3]> {
+    read_texels(gpu, texture, width, height, 4).chunks_exact(4).map(|p| [p[0], p[1], p[2]]).collect()
+}
+
+/// A uniform buffer holding `tone` for `record_display`.
+pub fn tone_map_buffer(device: &wgpu::Device, tone: &skyscatter::render::ToneMap) -> wgpu::Buffer {
+    use wgpu::util::DeviceExt;
+    device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("tone map"),
+        contents: bytemuck::bytes_of(&crate::uniforms::ToneMap::from(tone)),
+        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+    })
 }
 
 /// Render `scene` with its camera and read the picture back.

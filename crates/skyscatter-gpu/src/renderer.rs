@@ -144,6 +144,76 @@ struct Frame {
     sunlight: Option<Sunlight>,
 }
 
+/// The LUT path drawn by a render pass straight into a display target (`display_sky_view.wgsl`).
+struct DisplayPass {
+    module: wgpu::ShaderModule,
+    layout: wgpu::BindGroupLayout,
+    pipeline_layout: wgpu::PipelineLayout,
+    formats: Vec<wgpu::TextureFormat>,
+    pipelines: HashMap<(wgpu::TextureFormat, SceneShape), wgpu::RenderPipeline>,
+}
+
+/// The module `record_display` draws with.
+pub const DISPLAY_MODULE: &str = "display_sky_view";
+
+impl DisplayPass {
+    fn new(device: &wgpu::Device, output_format: wgpu::TextureFormat) -> Self {
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some(DISPLAY_MODULE),
+            source: wgpu::ShaderSource::Wgsl(crate::shaders::assemble(DISPLAY_MODULE, &[], output_format).into()),
+        });
+        let entries: Vec<_> = crate::shaders::resources(DISPLAY_MODULE, &[])
+            .iter()
+            .map(|r| r.layout_entry_in(output_format, wgpu::ShaderStages::FRAGMENT))
+            .collect();
+        let layout = device
+            .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("display"), entries: &entries });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("display"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        Self { module, layout, pipeline_layout, formats: Vec::new(), pipelines: HashMap::new() }
+    }
+
+    fn prepare(&mut self, device: &wgpu::Device, shape: SceneShape) {
+        for &format in &self.formats {
+            if self.pipelines.contains_key(&(format, shape)) {
+                continue;
+            }
+            let constants = shape.constants();
+            let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("display sky view"),
+                layout: Some(&self.pipeline_layout),
+                vertex: wgpu::VertexState {
+                    module: &self.module,
+                    entry_point: Some("display_sky_view_vertex"),
+                    compilation_options: wgpu::PipelineCompilationOptions {
+                        constants: &constants,
+                        ..Default::default()
+                    },
+                    buffers: &[],
+                },
+                fragment: Some(wgpu::FragmentState {
+                    module: &self.module,
+                    entry_point: Some("display_sky_view_fragment"),
+                    compilation_options: wgpu::PipelineCompilationOptions {
+                        constants: &constants,
+                        ..Default::default()
+                    },
+                    targets: &[Some(format.into())],
+                }),
+                primitive: Default::default(),
+                depth_stencil: None,
+                multisample: Default::default(),
+                multiview_mask: None,
+                cache: None,
+            });
+            self.pipelines.insert((format, shape), pipeline);
+        }
+    }
+}
+
 /// The GPU renderer. See the module docs.
 pub struct SkyRenderer {
     device: wgpu::Device,
@@ -154,6 +224,9 @@ pub struct SkyRenderer {
     modules: HashMap<&'static str, wgpu::ShaderModule>,
     /// Compiled on first use for each scene shape a frame needs (`prepare_pipelines`).
     pipelines: HashMap<(Pass, SceneShape), wgpu::ComputePipeline>,
+    /// `record_display`: the render pass's module, layout, and a pipeline per target format
+    /// (`add_display_format`) and scene shape, compiled in `update`.
+    display: DisplayPass,
     scene_buffer: wgpu::Buffer,
     transmittance: Table,
     multiple_scattering: Table,
@@ -278,6 +351,7 @@ impl SkyRenderer {
             pipeline_layouts,
             modules,
             pipelines: HashMap::new(),
+            display: DisplayPass::new(device, output_format),
             scene_buffer,
             transmittance,
             multiple_scattering,
@@ -466,7 +540,84 @@ impl SkyRenderer {
             wanted.push((Pass::ApplyAerialPerspective, SceneShape::GENERAL));
         }
         self.prepare_pipelines_for(&wanted);
+        if path == Path::Lut {
+            self.display.prepare(&self.device, frame.shape);
+        }
         Ok(path)
+    }
+
+    /// Let `record_display` draw into targets of `format` (a renderable format, e.g. the
+    /// canvas's). Call before `update`; the pipelines are compiled there, per scene shape.
+    pub fn add_display_format(&mut self, format: wgpu::TextureFormat) {
+        if !self.display.formats.contains(&format) {
+            self.display.formats.push(format);
+        }
+    }
+
+    /// The LUT path's picture drawn by one render pass straight into `target` (a `width ×
+    /// height` view, the scene camera's size, in a format given to `add_display_format`),
+    /// tone-mapped by `tone_map` (a uniform buffer holding `uniforms::ToneMap`): each
+    /// fragment is `render_sky_view`'s pixel, with no radiance texture between two passes.
+    /// `tables`: record the tables that depend only on the bodies too (as `record` does; the
+    /// first frame and after any change to a body), else only what `record_view` would. Returns
+    /// false, recording nothing, when the prepared frame is not on the LUT path (draw it with
+    /// `record` into a storage texture instead).
+    pub fn record_display(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        target: &wgpu::TextureView,
+        format: wgpu::TextureFormat,
+        tone_map: &wgpu::Buffer,
+        tables: bool,
+    ) -> bool {
+        use std::sync::atomic::Ordering::Relaxed;
+        let frame = self.frame();
+        let Some(pipeline) = self.display.pipelines.get(&(format, frame.shape)).filter(|_| frame.path == Path::Lut)
+        else {
+            return false;
+        };
+        for pass in self.passes() {
+            let wanted = match pass {
+                Pass::RenderSkyView | Pass::RenderMarch => false,
+                Pass::SkyViewLut => !self.sky_view_current.swap(true, Relaxed) || tables,
+                _ => tables,
+            };
+            if wanted {
+                self.record_pass_timed(encoder, pass, target, None);
+            }
+        }
+        let entries: Vec<wgpu::BindGroupEntry> = crate::shaders::resources(DISPLAY_MODULE, &[])
+            .into_iter()
+            .map(|r| wgpu::BindGroupEntry {
+                binding: r.binding(),
+                resource: match r {
+                    Resource::ToneMap => tone_map.as_entire_binding(),
+                    _ => self.own_resource(r, Pass::RenderSkyView).expect("the renderer's own"),
+                },
+            })
+            .collect();
+        let group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("display"),
+            layout: &self.display.layout,
+            entries: &entries,
+        });
+        let mut rpass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("display sky view"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: target,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::BLACK), store: wgpu::StoreOp::Store },
+            })],
+            depth_stencil_attachment: None,
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        rpass.set_pipeline(pipeline);
+        rpass.set_bind_group(0, &group, &[]);
+        rpass.draw(0..3, 0..1);
+        true
     }
 
     /// Trace (on the host, `Atmosphere::refraction_table`) and upload the refraction table of

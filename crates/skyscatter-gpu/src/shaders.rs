@@ -57,6 +57,7 @@ pub const MODULES: &[Module] = &[
     module!("scattering", ["bodies", "multiple_scattering", "ground_irradiance_table"], [Scene]),
     module!("camera", [], [Scene]),
     module!("sky_view", ["lut", "transmittance_table", "refraction"], [Scene, SkyViewLut]),
+    module!("tone_map", [], []),
     // Passes.
     module!("transmittance_lut", ["transmittance", "lut"], [Scene]),
     module!("ground_irradiance", ["multiple_scattering"], [Scene]),
@@ -67,6 +68,8 @@ pub const MODULES: &[Module] = &[
     module!("render_march", ["scattering", "camera"], [Scene]),
     module!("radiance_rays", ["scattering"], [Scene, Rays]),
     module!("apply_aerial_perspective", ["camera"], [Scene, AerialInscattering, AerialTransmittance, ColorIn, DepthIn]),
+    // Render passes.
+    module!("display_sky_view", ["sky_view", "camera", "tone_map"], [Scene, ToneMap]),
 ];
 
 pub fn module(name: &str) -> &'static Module {

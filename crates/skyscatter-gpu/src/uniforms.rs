@@ -389,6 +389,24 @@ pub fn scene_uniforms(
     u
 }
 
+/// `ToneMap` of `types.wgsl`: the core's `ToneMap` for a display target (`record_display`, the
+/// web viewer's display pass).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct ToneMap {
+    /// xyz: the white point (the sun's colour, mean 1).
+    pub white_point: [f32; 4],
+    /// x: the curve's input per unit radiance.
+    pub exposure: [f32; 4],
+}
+
+impl From<&skyscatter::render::ToneMap> for ToneMap {
+    fn from(t: &skyscatter::render::ToneMap) -> Self {
+        let w = t.white_point;
+        Self { white_point: [w.x as f32, w.y as f32, w.z as f32, 0.0], exposure: [t.exposure as f32, 0.0, 0.0, 0.0] }
+    }
+}
+
 /// (size, [(member, offset)]) of a `#[repr(C)]` struct, for the layout test.
 macro_rules! host_layout {
     ($t:ident: $($f:ident),* $(,)?) => {
@@ -413,6 +431,7 @@ pub fn host_layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> 
         host_layout!(ApparentDisc: centre, vertical, centre_radiance),
         host_layout!(SkyViewFrame: up, sun_horizontal, sun_side, disc),
         host_layout!(DepthProjection: near, far, reversed, aerial_perspective_distance),
+        host_layout!(ToneMap: white_point, exposure),
         host_layout!(
             SceneUniforms: camera,
             sky_view,

@@ -147,32 +147,39 @@ fn every_pass_translates_to_spirv_msl_and_hlsl_in_every_specialisation() {
             }
         }
     }
+    // (label, source, what the MSL and the HLSL must contain): the compute passes, and the
+    // render pass of `record_display` (vertex and fragment).
+    let mut sources: Vec<(&str, String, &str, &str)> = Vec::new();
+    for format in [wgpu::TextureFormat::Rgba32Float, wgpu::TextureFormat::Rgba16Float] {
+        for pass in Pass::ALL {
+            sources.push((pass.label(), pass.source(format), "kernel void", "[numthreads("));
+        }
+        let display = skyscatter_gpu::renderer::DISPLAY_MODULE;
+        sources.push((display, assemble(display, &[], format), "fragment ", "SV_Target"));
+    }
     let mut translated = 0;
-    for pass in Pass::ALL {
-        for format in [wgpu::TextureFormat::Rgba32Float, wgpu::TextureFormat::Rgba16Float] {
-            let (module, info) = parse_and_validate(pass.label(), &pass.source(format));
-            for shape in &shapes {
-                let constants: naga::back::PipelineConstants =
-                    shape.constants().iter().map(|(name, value)| (name.to_string(), *value)).collect();
-                let (module, info) =
-                    naga::back::pipeline_constants::process_overrides(&module, &info, None, &constants)
-                        .unwrap_or_else(|e| panic!("{} {shape:?}: overrides: {e}", pass.label()));
-                spv::write_vec(&module, &info, &spv::Options::default(), None)
-                    .unwrap_or_else(|e| panic!("{} {shape:?}: SPIR-V: {e}", pass.label()));
-                // MSL 2.0: macOS 10.13 / iOS 11, the oldest Metal that wgpu's Metal backend runs on.
-                let msl_options = msl::Options { lang_version: (2, 0), ..Default::default() };
-                let (msl_source, _) = msl::write_string(&module, &info, &msl_options, &msl::PipelineOptions::default())
-                    .unwrap_or_else(|e| panic!("{} {shape:?}: MSL: {e}", pass.label()));
-                assert!(msl_source.contains("kernel void"), "{}: no compute kernel in the MSL", pass.label());
-                // Shader model 5.1 is what FXC compiles, the strictest target of wgpu's DX12 backend.
-                let hlsl_options = hlsl::Options { shader_model: hlsl::ShaderModel::V5_1, ..Default::default() };
-                let mut hlsl_source = String::new();
-                hlsl::Writer::new(&mut hlsl_source, &hlsl_options, &hlsl::PipelineOptions::default())
-                    .write(&module, &info, None)
-                    .unwrap_or_else(|e| panic!("{} {shape:?}: HLSL: {e}", pass.label()));
-                assert!(hlsl_source.contains("[numthreads("), "{}: no compute entry in the HLSL", pass.label());
-                translated += 1;
-            }
+    for (label, source, msl_entry, hlsl_entry) in &sources {
+        let (module, info) = parse_and_validate(label, source);
+        for shape in &shapes {
+            let constants: naga::back::PipelineConstants =
+                shape.constants().iter().map(|(name, value)| (name.to_string(), *value)).collect();
+            let (module, info) = naga::back::pipeline_constants::process_overrides(&module, &info, None, &constants)
+                .unwrap_or_else(|e| panic!("{label} {shape:?}: overrides: {e}"));
+            spv::write_vec(&module, &info, &spv::Options::default(), None)
+                .unwrap_or_else(|e| panic!("{label} {shape:?}: SPIR-V: {e}"));
+            // MSL 2.0: macOS 10.13 / iOS 11, the oldest Metal that wgpu's Metal backend runs on.
+            let msl_options = msl::Options { lang_version: (2, 0), ..Default::default() };
+            let (msl_source, _) = msl::write_string(&module, &info, &msl_options, &msl::PipelineOptions::default())
+                .unwrap_or_else(|e| panic!("{label} {shape:?}: MSL: {e}"));
+            assert!(msl_source.contains(msl_entry), "{label}: no {msl_entry:?} entry in the MSL");
+            // Shader model 5.1 is what FXC compiles, the strictest target of wgpu's DX12 backend.
+            let hlsl_options = hlsl::Options { shader_model: hlsl::ShaderModel::V5_1, ..Default::default() };
+            let mut hlsl_source = String::new();
+            hlsl::Writer::new(&mut hlsl_source, &hlsl_options, &hlsl::PipelineOptions::default())
+                .write(&module, &info, None)
+                .unwrap_or_else(|e| panic!("{label} {shape:?}: HLSL: {e}"));
+            assert!(hlsl_source.contains(hlsl_entry), "{label}: no {hlsl_entry:?} entry in the HLSL");
+            translated += 1;
         }
     }
     eprintln!("translated {translated} pass specialisations to SPIR-V, MSL and HLSL");

@@ -2,16 +2,8 @@
 //! linear sRGB in cd m⁻²), tone-mapped as the core's `ToneMap` does, drawn into the canvas's
 //! texture with one full-screen triangle.
 
-use bytemuck::{Pod, Zeroable};
 use skyscatter::render::ToneMap;
-
-/// `ToneMap` of `display.wgsl`.
-#[repr(C)]
-#[derive(Clone, Copy, Pod, Zeroable)]
-struct ToneMapUniforms {
-    white_point: [f32; 4],
-    exposure: [f32; 4],
-}
+use skyscatter_gpu::uniforms;
 
 /// The format the renderer writes radiance in: half floats are storage-capable in every WebGPU
 /// implementation and hold the sun's disc (about 10⁵ W m⁻² sr⁻¹ nm⁻¹) without overflow.
@@ -37,6 +29,12 @@ pub fn radiance_texture(
     (texture, view)
 }
 
+/// `display.wgsl` with the renderer's tone map (`tone_map.wgsl`), the one the LUT path's
+/// display pass uses: both draw the same values.
+pub fn display_source() -> String {
+    format!("{}\n{}", skyscatter_gpu::shaders::module("tone_map").source, include_str!("display.wgsl"))
+}
+
 pub struct Display {
     pipeline: wgpu::RenderPipeline,
     layout: wgpu::BindGroupLayout,
@@ -49,7 +47,7 @@ impl Display {
     pub fn new(device: &wgpu::Device, canvas_format: wgpu::TextureFormat) -> Self {
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("display.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(include_str!("display.wgsl").into()),
+            source: wgpu::ShaderSource::Wgsl(display_source().into()),
         });
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("display"),
@@ -78,7 +76,7 @@ impl Display {
         });
         let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("tone map"),
-            size: std::mem::size_of::<ToneMapUniforms>() as u64,
+            size: std::mem::size_of::<uniforms::ToneMap>() as u64,
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
@@ -121,12 +119,7 @@ impl Display {
         tone: &ToneMap,
         (width, height): (u32, u32),
     ) -> &wgpu::TextureView {
-        let w = tone.white_point;
-        let u = ToneMapUniforms {
-            white_point: [w.x as f32, w.y as f32, w.z as f32, 0.0],
-            exposure: [tone.exposure as f32, 0.0, 0.0, 0.0],
-        };
-        queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&u));
+        queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniforms::ToneMap::from(tone)));
         let size = wgpu::Extent3d { width, height, depth_or_array_layers: 1 };
         if self.radiance.as_ref().is_none_or(|(t, _, _)| t.size() != size) {
             let (texture, view) = radiance_texture(device, "radiance", size);
@@ -141,6 +134,12 @@ impl Display {
             self.radiance = Some((texture, view, group));
         }
         &self.radiance.as_ref().expect("made above").1
+    }
+
+    /// The tone map's uniform buffer (`uniforms::ToneMap`), which `SkyRenderer::record_display`
+    /// binds too.
+    pub fn tone_map(&self) -> &wgpu::Buffer {
+        &self.uniforms
     }
 
     pub fn radiance_view(&self) -> Option<&wgpu::TextureView> {

@@ -1,6 +1,6 @@
-// Display mapping of the renderer's linear radiance to the canvas: the core's `ToneMap::apply`
-// (`render.rs`), white balance by the sun's colour, exposure, 1 − e^(−x), then the sRGB curve,
-// so that the viewer shows what `skyscatter render` writes to a PNG.
+// Display mapping of the renderer's linear radiance (or a spectral picture) to the canvas by the
+// renderer's `tone_mapped` (skyscatter-gpu `tone_map.wgsl`, prepended by `display_source`): the
+// core's `ToneMap::apply`, so that the viewer shows what `skyscatter render` writes to a PNG.
 
 alias Spectrum = vec3<f32>;
 
@@ -19,18 +19,9 @@ fn vs_main(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> {
     return vec4<f32>(xy, 0.0, 1.0);
 }
 
-fn srgb_encode(linear: Spectrum) -> Spectrum {
-    return select(1.055 * pow(linear, vec3<f32>(1.0 / 2.4)) - 0.055, 12.92 * linear, linear <= vec3<f32>(0.0031308));
-}
-
-fn apply_tone_map(l: Spectrum) -> Spectrum {
-    let x = max(l / tone_map.white_point.xyz * tone_map.exposure.x, vec3<f32>(0.0));
-    return srgb_encode(1.0 - exp(-x));
-}
-
 @fragment
 fn fs_main(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     // The radiance texture has the canvas's size: one texel per fragment.
     let l = textureLoad(radiance, vec2<u32>(position.xy), 0).xyz;
-    return vec4<f32>(apply_tone_map(l), 1.0);
+    return vec4<f32>(tone_mapped(l, tone_map.white_point.xyz, tone_map.exposure.x), 1.0);
 }

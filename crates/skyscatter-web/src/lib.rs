@@ -3,8 +3,9 @@
 //! The page (`www/`) owns the controls, the URL and the animation; this crate owns everything
 //! that knows the model: which controls a preset has and what they change ([`state`], plain Rust,
 //! tested on the host), and, on wasm32 only, the canvas: skyscatter-gpu's `SkyRenderer` (the
-//! same WGSL as the native GPU path) writing linear radiance, and the display pass (`display`)
-//! that tone-maps it into the canvas as the core's `ToneMap` does (`viewer`). Spectral pictures
+//! same WGSL as the native GPU path), which draws the LUT path straight into the canvas with its
+//! render pass (`record_display`), tone-mapped as the core's `ToneMap` does; other frames (the
+//! march) it writes as linear radiance, which the display pass (`display`) tone-maps (`viewer`). Spectral pictures
 //! render each batch of three wavelengths in turn and sum them in CIE XYZ on the GPU
 //! (`spectral`, its shader's constants generated from the core's in [`spectral_wgsl`]).
 //!

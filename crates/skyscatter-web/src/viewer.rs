@@ -74,6 +74,9 @@ pub struct Viewer {
     /// The bodies the renderer's tables were last built for (`record`); `None`: build them at
     /// the next frame.
     tables_for: Option<String>,
+    /// The last frame was drawn by the renderer's render pass straight into the canvas
+    /// (`record_display`), not through the radiance texture.
+    drawn_in_display: bool,
 }
 
 #[wasm_bindgen]
@@ -117,7 +120,8 @@ impl Viewer {
         // The last frame stays readable after presentation, for the screenshot button.
         config.usage = wgpu::TextureUsages::RENDER_ATTACHMENT;
         surface.configure(&device, &config);
-        let renderer = SkyRenderer::new(&device, &queue, RADIANCE_FORMAT);
+        let mut renderer = SkyRenderer::new(&device, &queue, RADIANCE_FORMAT);
+        renderer.add_display_format(config.format);
         let display = Display::new(&device, config.format);
         let spectral = Spectral::new(&device);
         Ok(Viewer {
@@ -132,6 +136,7 @@ impl Viewer {
             scene: None,
             sampling: None,
             tables_for: None,
+            drawn_in_display: false,
         })
     }
 
@@ -141,7 +146,8 @@ impl Viewer {
             skyscatter_gpu::Path::Lut => "LUT path",
             skyscatter_gpu::Path::RayMarch => "ray-march path",
         });
-        format!("skyscatter-gpu SkyRenderer, {path}")
+        let how = if self.drawn_in_display { ", drawn in the canvas's render pass" } else { "" };
+        format!("skyscatter-gpu SkyRenderer, {path}{how}")
     }
 
     /// Show the scene of this state (JSON, see `state.rs`) at the canvas's size. A bad value is
@@ -230,6 +236,7 @@ impl Viewer {
                 clock.submit(encoder.finish());
             }
             self.tables_for = None;
+            self.drawn_in_display = false;
         } else {
             let mut encoder = self.device.create_command_encoder(&Default::default());
             if let (Some(radiance), Some(scene)) = (self.display.radiance_view(), &self.scene) {
@@ -237,14 +244,29 @@ impl Viewer {
                 // direction and the camera are their coordinates, not their inputs): rebuilt when
                 // those change, reused while the sun and the camera move.
                 let key = tables_key(scene);
-                if self.tables_for.as_ref() == Some(&key) {
-                    self.renderer.record_view(&mut encoder, radiance);
-                } else {
-                    self.renderer.record(&mut encoder, radiance);
-                    self.tables_for = Some(key);
+                let tables = self.tables_for.as_ref() != Some(&key);
+                // The LUT path draws straight into the canvas; the march (several bodies, a
+                // camera in space) writes radiance for the display pass.
+                let drawn = self.renderer.record_display(
+                    &mut encoder,
+                    &view,
+                    self.config.format,
+                    self.display.tone_map(),
+                    tables,
+                );
+                self.drawn_in_display = drawn;
+                if !drawn {
+                    if tables {
+                        self.renderer.record(&mut encoder, radiance);
+                    } else {
+                        self.renderer.record_view(&mut encoder, radiance);
+                    }
+                    self.display.record(&mut encoder, &view);
                 }
+                self.tables_for = Some(key);
+            } else {
+                self.display.record(&mut encoder, &view);
             }
-            self.display.record(&mut encoder, &view);
             clock.submit(encoder.finish());
         }
         self.queue.present(texture);

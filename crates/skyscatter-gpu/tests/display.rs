@@ -1,0 +1,56 @@
+//! The LUT path drawn by the render pass into a display target (`SkyRenderer::record_display`,
+//! the web viewer's canvas) against the compute pass (`record`) tone-mapped by the core's
+//! `ToneMap::apply`: the same picture to within one 8-bit level. The two evaluate the same
+//! `sky_view_radiance` per pixel; they differ only in where the tone curve runs (f32 `exp` and
+//! `pow` on the GPU against f64 on the host), which moves a value across a rounding boundary by
+//! at most one level.
+
+mod common;
+
+use skyscatter::presets;
+use skyscatter_gpu::headless::{display_texture, read_rgba8, tone_map_buffer, DISPLAY_FORMAT};
+
+#[test]
+fn the_display_pass_draws_the_compute_pass_picture() {
+    let Some(h) = common::harness("the_display_pass_draws_the_compute_pass_picture") else { return };
+    // Daylight with the sun in view, a low sun (the disc's reach test and the refracted disc),
+    // and a view down from an aircraft (the ground baked into the table).
+    for (name, sun_deg, view_deg, altitude_m) in
+        [("noon", 40.0, 30.0, 2.0), ("sunset", 1.0, 5.0, 2.0), ("aircraft", 20.0, -20.0, 10_000.0)]
+    {
+        let mut scene = presets::scene("earth").unwrap();
+        scene.suns[0].elevation_deg = sun_deg;
+        scene.suns[0].azimuth_deg = 180.0;
+        scene.camera.view_azimuth_deg = 180.0;
+        scene.camera.view_elevation_deg = view_deg;
+        scene.observer.altitude_m = altitude_m;
+        (scene.camera.width, scene.camera.height) = (160, 90);
+        let compute = h.render(&scene);
+        let tone = common::tone_map(&scene);
+        let expected: Vec<[u8; 3]> = compute.pixels.iter().map(|&l| tone.apply(l)).collect();
+
+        let mut renderer = h.renderer.lock().unwrap_or_else(|e| e.into_inner());
+        renderer.add_display_format(DISPLAY_FORMAT);
+        renderer.update(&scene).unwrap();
+        let texture = display_texture(&h.gpu.device, 160, 90);
+        let view = texture.create_view(&Default::default());
+        let tone_buffer = tone_map_buffer(&h.gpu.device, &tone);
+        let mut encoder = h.gpu.device.create_command_encoder(&Default::default());
+        assert!(renderer.record_display(&mut encoder, &view, DISPLAY_FORMAT, &tone_buffer, true), "{name}: not drawn");
+        h.gpu.queue.submit([encoder.finish()]);
+        let drawn = read_rgba8(&h.gpu, &texture, 160, 90);
+        drop(renderer);
+
+        let mut worst = 0;
+        for (a, e) in drawn.iter().zip(&expected) {
+            for c in 0..3 {
+                worst = worst.max((i32::from(a[c]) - i32::from(e[c])).abs());
+            }
+        }
+        let mean: f64 = expected.iter().map(|p| f64::from(p[0]) + f64::from(p[1]) + f64::from(p[2])).sum::<f64>()
+            / (3.0 * expected.len() as f64);
+        eprintln!("{name}: largest difference {worst} of 255, mean level {mean:.1}");
+        assert!(mean > 20.0, "{name}: a dark picture proves nothing (mean level {mean})");
+        assert!(worst <= 1, "{name}: the display pass differs from the compute pass by {worst} levels");
+    }
+}
