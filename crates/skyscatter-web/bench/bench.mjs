@@ -1,11 +1,12 @@
 #!/usr/bin/env node
 // Milliseconds per frame of the skyscatter web viewer against two WebGL skies, in one headless
-// chromium (the same flags for all three): three.js's `Sky` and @takram/three-atmosphere's
-// `SkyMaterial`. Prints the three medians and the ratios viewer/Sky and viewer/takram, and writes
-// them as JSON (--out FILE).
+// chromium (the same flags for all): three.js's `Sky` and @takram/three-atmosphere's
+// `SkyMaterial`, the viewer twice: a static view, and with the sun rising 0.1° per frame
+// (`viewer_sun`, `?sunstep=0.1`: every frame rebuilds the tables that depend on the sun). Prints
+// the medians and the ratios to Sky and takram, and writes them as JSON (--out FILE).
 //
 //   node crates/skyscatter-web/bench/bench.mjs [--frames 10] [--warmup 2] [--width 1280]
-//     [--height 720] [--out FILE] [--only viewer,sky,takram] [--viewer-query QUERY]
+//     [--height 720] [--out FILE] [--only viewer,viewer_sun,sky,takram] [--viewer-query QUERY]
 //     [--timeout-min 60] [--shots DIR]
 //
 // The viewer times its own frames (`?bench=N`: submit to onSubmittedWorkDone, after its own
@@ -19,13 +20,15 @@ import { fileURLToPath } from 'node:url';
 import path from 'node:path';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
+// The sun-moving case's step per frame. units: degrees of elevation.
+const SUNSTEP = 0.1;
 
 const USAGE = `usage: bench.mjs [--frames N] [--warmup K] [--width W] [--height H] [--out FILE]
-                [--only viewer,sky,takram] [--viewer-query QUERY] [--timeout-min M] [--shots DIR]`;
+                [--only viewer,viewer_sun,sky,takram] [--viewer-query QUERY] [--timeout-min M] [--shots DIR]`;
 
 function parseArgs(argv) {
   const o = {
-    frames: 10, warmup: 2, width: 1280, height: 720, out: null, only: ['sky', 'takram', 'viewer'],
+    frames: 10, warmup: 2, width: 1280, height: 720, out: null, only: ['sky', 'takram', 'viewer', 'viewer_sun'],
     viewerQuery: null,
     timeoutMin: 60, shots: null,
   };
@@ -47,7 +50,7 @@ function parseArgs(argv) {
     else if (flag === '--viewer-query') o.viewerQuery = value().replace(/^\?/, '');
     else if (flag === '--only') {
       o.only = value().split(',').filter(Boolean);
-      const bad = o.only.filter((p) => !['viewer', 'sky', 'takram'].includes(p));
+      const bad = o.only.filter((p) => !['viewer', 'viewer_sun', 'sky', 'takram'].includes(p));
       if (bad.length || !o.only.length) throw new Error(`--only: unknown peer ${bad.join(',')}\n${USAGE}`);
     } else if (flag === '-h' || flag === '--help') {
       console.log(USAGE);
@@ -189,7 +192,7 @@ async function main() {
   }
   const { launch, startServer, WEBGPU_ARGS } = browserMod;
 
-  const needWebgl = opt.only.some((p) => p !== 'viewer');
+  const needWebgl = opt.only.some((p) => !p.startsWith('viewer'));
   if (needWebgl) {
     const { bundle } = await import('./bundle.mjs');
     await bundle();
@@ -203,7 +206,7 @@ async function main() {
   try {
     const peersServer = needWebgl ? await startStatic() : null;
     if (peersServer) servers.push(peersServer);
-    const viewerServer = opt.only.includes('viewer') ? await startServer() : null;
+    const viewerServer = opt.only.some((p) => p.startsWith('viewer')) ? await startServer() : null;
     if (viewerServer) servers.push(viewerServer);
     browser = await launch(WEBGPU_ARGS);
     log(`chromium ${browser.version()}, ${opt.width}×${opt.height}, ${opt.frames} frames`);
@@ -222,6 +225,11 @@ async function main() {
       viewer: {
         label: 'skyscatter web viewer',
         url: () => `${viewerServer.url}?bench=${opt.frames}${opt.viewerQuery ? `&${opt.viewerQuery}` : ''}`,
+        keys: { result: '__skyscatterBench', error: '__skyscatterUnsupported' },
+      },
+      viewer_sun: {
+        label: 'skyscatter web viewer, sun rising 0.1° per frame',
+        url: () => `${viewerServer.url}?bench=${opt.frames}&sunstep=${SUNSTEP}${opt.viewerQuery ? `&${opt.viewerQuery}` : ''}`,
         keys: { result: '__skyscatterBench', error: '__skyscatterUnsupported' },
       },
     };
@@ -259,6 +267,7 @@ async function main() {
         if (errors.console.length) throw new Error(`console error: ${errors.console[0]}`);
         results[name] = { ...r, screenshot: shot, wall_s: (Date.now() - t0) / 1000 };
         if (name === 'viewer') results[name].url_query = `bench=${opt.frames}&${opt.viewerQuery}`;
+        if (name === 'viewer_sun') results[name].url_query = `bench=${opt.frames}&sunstep=${SUNSTEP}&${opt.viewerQuery}`;
         log(`${name}: done, ${r.ms_per_frame_median.toFixed(2)} ms/frame median of ${r.frames} (${((Date.now() - t0) / 1000).toFixed(0)} s)`);
       } catch (e) {
         failures.push(`${name}: ${e.message}`);
@@ -277,9 +286,14 @@ async function main() {
   const report = {
     width: opt.width, height: opt.height, frames: opt.frames, warmup: opt.warmup,
     // The viewer's warm-up count is its own (a constant in viewer.js), not --warmup.
-    ms_per_frame_median: { viewer: ms('viewer') ?? null, sky: ms('sky') ?? null, takram: ms('takram') ?? null },
-    ratios: { viewer_over_sky: ratio('viewer', 'sky'), viewer_over_takram: ratio('viewer', 'takram') },
-    goal: { viewer_over_sky_max: 1.0, viewer_over_takram_max: 0.5 },
+    ms_per_frame_median: {
+      viewer: ms('viewer') ?? null, viewer_sun: ms('viewer_sun') ?? null, sky: ms('sky') ?? null, takram: ms('takram') ?? null,
+    },
+    ratios: {
+      viewer_over_sky: ratio('viewer', 'sky'), viewer_over_takram: ratio('viewer', 'takram'),
+      viewer_sun_over_sky: ratio('viewer_sun', 'sky'),
+    },
+    goal: { viewer_over_sky_max: 1.0, viewer_over_takram_max: 0.5, viewer_sun_over_sky_max: 1.5 },
     peers: results,
     console_errors: consoleErrors,
     failures,
@@ -290,11 +304,13 @@ async function main() {
   const verdict = (r, max) => (r == null ? '' : r <= max ? `  (goal ≤ ${max.toFixed(1)}×: met)` : `  (goal ≤ ${max.toFixed(1)}×: not met)`);
   console.log(`ms per frame, median, ${opt.width}×${opt.height}, ${opt.frames} frames:`);
   console.log(`  viewer  ${fmt(ms('viewer'))}${results.viewer ? `  [${results.viewer.adapter}; ${results.viewer.renderer}]` : ''}`);
+  console.log(`  viewer, sun moving  ${fmt(ms('viewer_sun'))}`);
   console.log(`  sky     ${fmt(ms('sky'))}${results.sky ? `  [${results.sky.adapter}]` : ''}`);
   console.log(`  takram  ${fmt(ms('takram'))}${results.takram ? `  [${results.takram.adapter}]` : ''}`);
   const rs = report.ratios;
   if (rs.viewer_over_sky != null) console.log(`viewer/Sky    = ${rs.viewer_over_sky.toFixed(3)}×${verdict(rs.viewer_over_sky, 1.0)}`);
   if (rs.viewer_over_takram != null) console.log(`viewer/takram = ${rs.viewer_over_takram.toFixed(3)}×${verdict(rs.viewer_over_takram, 0.5)}`);
+  if (rs.viewer_sun_over_sky != null) console.log(`viewer, sun moving/Sky = ${rs.viewer_sun_over_sky.toFixed(3)}×${verdict(rs.viewer_sun_over_sky, 1.5)}`);
 
   if (opt.out) {
     mkdirSync(path.dirname(path.resolve(opt.out)), { recursive: true });

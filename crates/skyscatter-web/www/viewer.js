@@ -6,7 +6,9 @@
 //
 // For tests and benchmarks the page sets `window.__skyscatterReady = true` after its first
 // frame, and with `?bench=N` renders N timed frames after a warm-up and sets
-// `window.__skyscatterBench = { ms_per_frame_median, frames, width, height, adapter, renderer }`.
+// `window.__skyscatterBench = { ms_per_frame_median, frames, width, height, adapter, renderer,
+// sunstep }`. `&sunstep=D` raises the sun by D degrees before each frame (azimuth fixed), so
+// every timed frame includes the tables that depend on the sun; 0 without it.
 
 import init, * as wasm from './pkg/skyscatter_web.js';
 
@@ -15,8 +17,9 @@ const canvas = $('sky');
 const params = new URLSearchParams(location.search);
 const benchFrames = params.has('bench') ? Math.max(1, parseInt(params.get('bench'), 10) || 100) : 0;
 const BENCH_WARMUP = 3;
+const sunstep = params.has('sunstep') ? Number(params.get('sunstep')) : 0;
 // Keys of the URL that are not part of the picture.
-const PAGE_KEYS = new Set(['bench']);
+const PAGE_KEYS = new Set(['bench', 'sunstep']);
 
 let viewer = null;
 let adapterName = '';
@@ -305,16 +308,28 @@ async function pixels(w = 64, h = 36) {
 }
 
 async function bench() {
+  if (!(Number.isFinite(sunstep) && sunstep >= 0 && sunstep <= 10)) {
+    $('status').textContent = `sunstep: ${params.get('sunstep')} is not a number of degrees in [0, 10]`;
+    return;
+  }
+  // With a sun step, each frame first moves the sun (as Play does): its tables are rebuilt.
+  const step = () => {
+    if (sunstep > 0) {
+      setControl('sun_el', valueOf('sun_el') + sunstep);
+      applyState();
+    }
+    return viewer.frame();
+  };
   applyState();
-  for (let i = 0; i < BENCH_WARMUP; i++) await viewer.frame();
+  for (let i = 0; i < BENCH_WARMUP; i++) await step();
   const times = [];
-  for (let i = 0; i < benchFrames; i++) times.push(await viewer.frame());
+  for (let i = 0; i < benchFrames; i++) times.push(await step());
   times.sort((a, b) => a - b);
   const mid = times.length >> 1;
   const median = times.length % 2 ? times[mid] : 0.5 * (times[mid - 1] + times[mid]);
   window.__skyscatterBench = {
     ms_per_frame_median: median, frames: benchFrames, width: canvas.width, height: canvas.height,
-    adapter: adapterName, renderer: viewer.renderer_name(),
+    adapter: adapterName, renderer: viewer.renderer_name(), sunstep,
   };
   $('frame-time').textContent = `bench: ${median.toFixed(2)} ms/frame median of ${benchFrames}`;
 }

@@ -12,7 +12,7 @@ fn build_aerial_perspective_lut(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     let ray = camera_ray_uv((f32(id.x) + 0.5) / f32(n), (f32(id.y) + 0.5) / f32(n));
     let dir = ray.xyz;
-    let body = scene.bodies[0];
+    let body = &scene.bodies[0];
     let rel0 = -body.centre.xyz;
     var t_begin = 0.0;
     var t_end = 0.0;

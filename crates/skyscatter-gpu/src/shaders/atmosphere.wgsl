@@ -10,7 +10,7 @@ struct MediumSample {
 
 /// R_a − R_p. units: m.
 fn thickness(atmosphere: u32) -> Length {
-    let a = scene.bodies[atmosphere].atmosphere;
+    let a = &scene.bodies[atmosphere].atmosphere;
     return a.top_radius - a.bottom_radius;
 }
 
@@ -20,7 +20,7 @@ fn extinction(atmosphere: u32, altitude: Length) -> Spectrum {
     let thickness = thickness(atmosphere);
     var sigma_t = Spectrum(0.0);
     for (var c = 0u; c < n; c++) {
-        let constituent = scene.bodies[atmosphere].atmosphere.constituents[c];
+        let constituent = &scene.bodies[atmosphere].atmosphere.constituents[c];
         let rho = density(constituent.density, altitude, thickness);
         if (rho > 0.0) {
             sigma_t += (constituent.scattering.xyz + constituent.absorption.xyz) * rho;
@@ -36,7 +36,7 @@ fn sample_medium(atmosphere: u32, altitude: Length, light: u32) -> MediumSample 
     let thickness = thickness(atmosphere);
     var s = MediumSample(Spectrum(0.0), Spectrum(0.0), Spectrum(0.0));
     for (var c = 0u; c < n; c++) {
-        let constituent = scene.bodies[atmosphere].atmosphere.constituents[c];
+        let constituent = &scene.bodies[atmosphere].atmosphere.constituents[c];
         let rho = density(constituent.density, altitude, thickness);
         if (rho > 0.0) {
             let sigma_s = constituent.scattering.xyz * rho;

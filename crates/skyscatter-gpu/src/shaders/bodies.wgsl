@@ -6,21 +6,36 @@
 /// darkening `limb_darkening`) to x. `use_tables` stands for the Rust
 /// `Option<&AtmosphereTables>`: the transmittance LUT serves straight rays inside the shell.
 fn body_light_transmittance(body: u32, use_tables: bool, x: Position, omega_s: Direction, alpha_s: Angle, limb_darkening: LimbDarkening) -> Spectrum {
-    let b = scene.bodies[body];
+    let b = &scene.bodies[body];
     let rel = x - b.centre.xyz;
     let d = length(rel);
+    // The specialised and the general cases are the two sides of one `if`, not an early
+    // return: a software GPU skips a block that no lane of a SIMD group enters, but runs the
+    // code after a return with the returned lanes masked (the browser's shader compiler does not
+    // remove it for a pipeline constant), so the general case would cost every sunlit point.
+    var t = Spectrum(0.0);
     if (!EXACT_LIGHT_PATHS) {
         // The host proved (shape.rs) that every point of this frame is inside the shell and,
         // without refraction, sees the sun above its horizon: the branches below that serve it.
         if (b.atmosphere.has_refraction != 0u) {
-            return refracted_sunlight_inside(body, limb_darkening, d, dot(rel, omega_s) / d, alpha_s);
+            t = refracted_sunlight_inside(body, limb_darkening, d, dot(rel, omega_s) / d, alpha_s);
+        } else {
+            t = transmittance_to_top(body, d, dot(rel, omega_s) / d);
         }
-        return transmittance_to_top(body, d, dot(rel, omega_s) / d);
+    } else {
+        t = general_body_light_transmittance(body, use_tables, rel, d, omega_s, alpha_s, limb_darkening);
     }
+    return t;
+}
+
+/// `body_light_transmittance` at `rel` (relative to the body's centre, at distance d) with every
+/// light path: no atmosphere, refraction, outside the shell, shadow and penumbra.
+fn general_body_light_transmittance(body: u32, use_tables: bool, rel: Position, d: Length, omega_s: Direction, alpha_s: Angle, limb_darkening: LimbDarkening) -> Spectrum {
+    let b = &scene.bodies[body];
     if (b.has_atmosphere == 0u) {
         return Spectrum(1.0) - blocked_fraction(b.centre.w, rel, d, omega_s, alpha_s, limb_darkening);
     }
-    let a = b.atmosphere;
+    let a = &b.atmosphere;
     if (a.has_refraction != 0u) {
         return refracted_light_transmittance(body, limb_darkening, rel, omega_s, alpha_s);
     }

@@ -2,14 +2,14 @@
 
 /// The direction through pixel (i, j)'s centre; w = 0 outside a fisheye's circle.
 fn camera_ray(i: u32, j: u32) -> vec4<f32> {
-    let c = scene.camera;
+    let c = &scene.camera;
     return camera_ray_uv((f32(i) + 0.5) / f32(c.width), (f32(j) + 0.5) / f32(c.height));
 }
 
 /// The direction through image coordinates (u, v) ∈ [0, 1]² (v down), for the froxels and for
 /// a caller's buffers of another size.
 fn camera_ray_uv(u: f32, v: f32) -> vec4<f32> {
-    let c = scene.camera;
+    let c = &scene.camera;
     let w = f32(c.width);
     let h = f32(c.height);
     let fov = c.forward.w;

@@ -36,7 +36,7 @@ fn gather_ground_irradiance(k: u32, layer: u32, lid: u32) {
             e += partial_irradiance[n];
         }
         // E_g = (T_sun μ_s⁺ + E_atm)/(1 − a S̄); the table keeps E_g − T_sun μ_s⁺.
-        let body = scene.bodies[layer];
+        let body = &scene.bodies[layer];
         let mu_s = 2.0 * (f32(k) + 0.5) / f32(GROUND_IRRADIANCE_SIZE) - 1.0;
         let direct = transmittance_to_top(layer, body.atmosphere.bottom_radius, mu_s) * max(mu_s, 0.0);
         let returns = Spectrum(1.0) / max(Spectrum(1.0) - body.albedo.xyz * body.atmosphere.ground_return.xyz, Spectrum(1e-3));

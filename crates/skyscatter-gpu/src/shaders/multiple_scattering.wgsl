@@ -86,7 +86,7 @@ struct PlanetRay {
 /// March a ray of the planet-only model from x (relative to the centre) with the sun along ω_s,
 /// using `ray_phase_values[0]` as the phase values; `with_psi` adds σ_s Ψ_ms.
 fn march_planet_ray(atmosphere: u32, x: Position, omega: Direction, omega_s: Direction, with_psi: bool) -> PlanetRay {
-    let a = scene.bodies[atmosphere].atmosphere;
+    let a = &scene.bodies[atmosphere].atmosphere;
     let r = length(x);
     let mu = dot(x, omega) / r;
     let hits_ground = ray_intersects_ground(a.bottom_radius, r, mu);

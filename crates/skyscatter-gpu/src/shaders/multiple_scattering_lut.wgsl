@@ -16,7 +16,7 @@ fn gather_multiple_scattering(group: vec3<u32>, lid: u32, black_ground: bool) {
     let layer = group.z;
     let valid = layer < scene.body_count && scene.bodies[layer].has_atmosphere != 0u;
     if (valid) {
-        let body = scene.bodies[layer];
+        let body = &scene.bodies[layer];
         let rb = body.atmosphere.bottom_radius;
         let rt = body.atmosphere.top_radius;
         let u = (f32(group.x) + 0.5) / f32(MULTIPLE_SCATTERING_LUT_WIDTH);

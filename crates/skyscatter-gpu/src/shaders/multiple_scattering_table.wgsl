@@ -3,7 +3,7 @@
 /// Ψ_ms(r, μ_s), the table holding ln Ψ_ms interpolated in the logarithm (see
 /// `AtmosphereTables::multiple_scattering`). units: sr⁻¹.
 fn multiple_scattering(tables: u32, r: Length, mu_s: Number) -> Spectrum {
-    let a = scene.bodies[tables].atmosphere;
+    let a = &scene.bodies[tables].atmosphere;
     let uv = multiple_scattering_uv_from_r_mu_s(a.bottom_radius, a.top_radius, r, mu_s);
     return exp_from_log_table(sample_table(multiple_scattering_lut, tables, uv, vec2<u32>(MULTIPLE_SCATTERING_LUT_WIDTH, MULTIPLE_SCATTERING_LUT_HEIGHT), 0u, MULTIPLE_SCATTERING_LUT_HEIGHT - 1u));
 }

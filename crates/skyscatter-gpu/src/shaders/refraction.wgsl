@@ -24,7 +24,7 @@ fn node_position(x: f32, n: u32) -> NodePosition {
 
 /// x_r ∈ [0, 1] of radius r: √(r² − R²)/√(R_top² − R²), factored for f32.
 fn row_unit(atmosphere: u32, r: Length) -> f32 {
-    let a = scene.bodies[atmosphere].atmosphere;
+    let a = &scene.bodies[atmosphere].atmosphere;
     let rc = clamp(r, a.bottom_radius, a.top_radius);
     let h = sqrt((a.top_radius - a.bottom_radius) * (a.top_radius + a.bottom_radius));
     return sqrt(max((rc - a.bottom_radius) * (rc + a.bottom_radius), 0.0)) / h;
@@ -32,13 +32,13 @@ fn row_unit(atmosphere: u32, r: Length) -> f32 {
 
 /// c of limb coordinate x.
 fn limb_impact_parameter(atmosphere: u32, x: f32) -> Length {
-    let rf = scene.bodies[atmosphere].atmosphere.refraction;
+    let rf = &scene.bodies[atmosphere].atmosphere.refraction;
     return rf.rho_ground + (rf.rho_top - rf.rho_ground) * x * x;
 }
 
 /// Limb coordinate x of impact parameter c.
 fn limb_unit(atmosphere: u32, c: Length) -> f32 {
-    let rf = scene.bodies[atmosphere].atmosphere.refraction;
+    let rf = &scene.bodies[atmosphere].atmosphere.refraction;
     return sqrt(clamp((c - rf.rho_ground) / (rf.rho_top - rf.rho_ground), 0.0, 1.0));
 }
 
@@ -121,28 +121,31 @@ fn transmittance_of(v: vec4<f32>) -> Spectrum {
 /// cosine `mu_s`: the disc's limb-darkened strips, each through its own bent path, above the
 /// refracted horizon.
 fn refracted_sunlight_inside(atmosphere: u32, limb_darkening: LimbDarkening, r_in: Length, mu_s: Number, alpha_s: Angle) -> Spectrum {
-    let a = scene.bodies[atmosphere].atmosphere;
+    let a = &scene.bodies[atmosphere].atmosphere;
     let row = sunlight_row(atmosphere, clamp(r_in, a.bottom_radius, a.top_radius));
     let z_max = row.horizon_zenith_angle;
     let z_s = acos(clamp(mu_s, -1.0, 1.0));
+    // The two cases are the two sides of one `if`, not an early return: a software GPU skips a
+    // block that no lane of a SIMD group enters, but runs the code after a return with the
+    // returned lanes masked, so an early return would cost every sunlit point the strips below.
+    var sunlight = Spectrum(0.0);
     if (alpha_s <= 0.0 || z_s + alpha_s < z_max - DISC_CENTRE_MARGIN) {
-        return select(Spectrum(0.0), transmittance_of(sunlight_on_row(atmosphere, row, z_s)), z_s <= z_max);
+        sunlight = select(Spectrum(0.0), transmittance_of(sunlight_on_row(atmosphere, row, z_s)), z_s <= z_max);
+    } else {
+        let y_low = max((z_s - z_max) / alpha_s, -1.0);
+        if (y_low < 1.0) {
+            let t_low = acos(-y_low);
+            let mid = 0.5 * (t_low + PI);
+            let half = 0.5 * (PI - t_low);
+            for (var k = 0u; k < 6u; k++) {
+                let node = GAUSS_LEGENDRE_6[k];
+                let t = mid + half * node.x;
+                let zenith = min(abs(z_s + alpha_s * cos(t)), z_max);
+                sunlight += strip_weight(limb_darkening, t) * transmittance_of(sunlight_on_row(atmosphere, row, zenith)) * (node.y * half);
+            }
+        }
     }
-    let y_low = max((z_s - z_max) / alpha_s, -1.0);
-    if (y_low >= 1.0) {
-        return Spectrum(0.0);
-    }
-    let t_low = acos(-y_low);
-    let mid = 0.5 * (t_low + PI);
-    let half = 0.5 * (PI - t_low);
-    var sum = Spectrum(0.0);
-    for (var k = 0u; k < 6u; k++) {
-        let node = GAUSS_LEGENDRE_6[k];
-        let t = mid + half * node.x;
-        let zenith = min(abs(z_s + alpha_s * cos(t)), z_max);
-        sum += strip_weight(limb_darkening, t) * transmittance_of(sunlight_on_row(atmosphere, row, zenith)) * (node.y * half);
-    }
-    return sum;
+    return sunlight;
 }
 
 /// ψ' = asin(c/d) − δ(c) of the limb ray at limb coordinate x seen from distance d.
@@ -193,7 +196,7 @@ fn limb_unit_of_geometric_angle(atmosphere: u32, d: Length, psi_goal: Angle, lo:
 /// sun's centre is `psi_s` from the nadir: the disc outside the shell's disc plus the images bent
 /// through the shell, from both limbs.
 fn refracted_sunlight_outside(atmosphere: u32, limb_darkening: LimbDarkening, d_in: Length, psi_s: Angle, alpha_s: Angle) -> Spectrum {
-    let rf = scene.bodies[atmosphere].atmosphere.refraction;
+    let rf = &scene.bodies[atmosphere].atmosphere.refraction;
     let d = max(d_in, rf.rho_top);
     let psi_top = asin(min(rf.rho_top / d, 1.0));
     let direct = Spectrum(1.0) - covered_fraction(limb_darkening, alpha_s, psi_top, psi_s);
@@ -276,7 +279,7 @@ fn refracted_light_transmittance(atmosphere: u32, limb_darkening: LimbDarkening,
 /// Where in space the light seen along `dir` from x (relative to the planet's centre) comes
 /// from: `dir` turned toward the planet by the bending of its path.
 fn geometric_from_apparent_direction(atmosphere: u32, x: Position, dir: Direction) -> Direction {
-    let a = scene.bodies[atmosphere].atmosphere;
+    let a = &scene.bodies[atmosphere].atmosphere;
     let d = length(x);
     var delta = 0.0;
     if (d <= a.top_radius) {

@@ -3,7 +3,7 @@
 
 /// `LightSource::direction_from`: toward the sun from x.
 fn light_direction_from(light: u32, x: Position) -> Direction {
-    let l = scene.lights[light];
+    let l = &scene.lights[light];
     if (l.disc_radiance.w != 0.0) {
         return normalize(l.position.xyz - x);
     }
@@ -32,15 +32,15 @@ struct StepSource {
 }
 
 fn step_source(i: u32, rel: Position) -> StepSource {
-    let body = scene.bodies[i];
-    let a = body.atmosphere;
+    let body = &scene.bodies[i];
+    let a = &body.atmosphere;
     let p = body.centre.xyz + rel;
     let r = length(rel);
     let altitude = r - a.bottom_radius;
     let use_tables = scene.exact_transmittance == 0u;
     var out = StepSource(Spectrum(0.0), Spectrum(0.0));
     for (var l = 0u; l < scene.light_count; l++) {
-        let light = scene.lights[l];
+        let light = &scene.lights[l];
         let medium = sample_medium(i, altitude, l);
         out.sigma_t = medium.sigma_t;
         let omega_s = light_direction_from(l, p);
@@ -99,7 +99,7 @@ fn in_scattering(i: u32, start: Position, dir: Direction, length: Length, steps:
 
 /// Lambertian radiance of body i at surface point q (`Context::surface_radiance`).
 fn surface_radiance(i: u32, q_in: Position) -> Spectrum {
-    let body = scene.bodies[i];
+    let body = &scene.bodies[i];
     let n = normalize(q_in - body.centre.xyz);
     // Lifted off the sphere so its own surface does not shadow it by round-off; the CPU lifts
     // 1 mm, which f32 cannot hold at planet radii, so here 2e-7 of the radius (1.3 m on Earth).
@@ -107,7 +107,7 @@ fn surface_radiance(i: u32, q_in: Position) -> Spectrum {
     let use_tables = scene.exact_transmittance == 0u;
     var e = Spectrum(0.0);
     for (var l = 0u; l < scene.light_count; l++) {
-        let light = scene.lights[l];
+        let light = &scene.lights[l];
         let omega_s = light_direction_from(l, q);
         let cos_s = dot(n, omega_s);
         var others = Spectrum(1.0);
@@ -131,7 +131,7 @@ fn radiance(origin: Position, dir: Direction) -> RaySample {
     var hit_t = 3.0e38;
     var hit_body = MAX_BODIES;
     for (var i = 0u; i < scene.body_count; i++) {
-        let b = scene.bodies[i];
+        let b = &scene.bodies[i];
         let h = ray_sphere_first_hit(origin, dir, b.centre.xyz, b.centre.w);
         if (h.hit && (hit_body == MAX_BODIES || h.t_near < hit_t)) {
             hit_t = h.t_near;
@@ -144,7 +144,7 @@ fn radiance(origin: Position, dir: Direction) -> RaySample {
     var seg_body: array<u32, MAX_BODIES>;
     var count = 0u;
     for (var i = 0u; i < scene.body_count; i++) {
-        let b = scene.bodies[i];
+        let b = &scene.bodies[i];
         if (b.has_atmosphere == 0u) {
             continue;
         }
@@ -198,7 +198,7 @@ fn sun_disc_radiance(origin: Position, dir: Direction) -> Spectrum {
     }
     var source = dir;
     for (var i = 0u; i < scene.body_count; i++) {
-        let b = scene.bodies[i];
+        let b = &scene.bodies[i];
         if (b.has_atmosphere == 0u || b.atmosphere.has_refraction == 0u) {
             continue;
         }
@@ -209,7 +209,7 @@ fn sun_disc_radiance(origin: Position, dir: Direction) -> Spectrum {
     }
     var radiance = Spectrum(0.0);
     for (var l = 0u; l < scene.light_count; l++) {
-        let light = scene.lights[l];
+        let light = &scene.lights[l];
         let gamma = 2.0 * asin(min(0.5 * length(source - light_direction_from(l, origin)), 1.0));
         if (gamma < light.direction.w) {
             radiance += light.disc_radiance.xyz * relative_radiance(light.limb_darkening, light.direction.w, gamma);

@@ -17,10 +17,10 @@ fn build_sky_view_lut(@builtin(global_invocation_id) invocation: vec3<u32>) {
     if (id.x >= end || id.y >= size.y) {
         return;
     }
-    let frame = scene.sky_view;
+    let frame = &scene.sky_view;
     let up = frame.up.xyz;
     let r = frame.up.w;
-    let body = scene.bodies[0];
+    let body = &scene.bodies[0];
     let rb = body.atmosphere.bottom_radius;
     let rel = -body.centre.xyz;
     let u = (f32(id.x) + 0.5) / f32(size.x);

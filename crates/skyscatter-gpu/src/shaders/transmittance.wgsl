@@ -78,7 +78,7 @@ fn planet_blocks_ray(bottom_radius: Length, x: Position, omega: Direction) -> bo
 /// that misses the shell, 0 for one the planet blocks, else e^(−τ) along it. Atmospheres with
 /// refraction bend their light instead (refraction.wgsl; bodies.wgsl chooses).
 fn atmosphere_light_transmittance(atmosphere: u32, x: Position, omega_s: Direction) -> Spectrum {
-    let a = scene.bodies[atmosphere].atmosphere;
+    let a = &scene.bodies[atmosphere].atmosphere;
     let seg = ray_sphere_segment(x, omega_s, Position(0.0), a.top_radius);
     if (!seg.hit) {
         return Spectrum(1.0);

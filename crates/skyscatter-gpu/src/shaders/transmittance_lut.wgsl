@@ -10,7 +10,7 @@ fn build_transmittance_lut(@builtin(global_invocation_id) id: vec3<u32>) {
     if (scene.bodies[layer].has_atmosphere == 0u) {
         return;
     }
-    let a = scene.bodies[layer].atmosphere;
+    let a = &scene.bodies[layer].atmosphere;
     let u = (f32(id.x) + 0.5) / f32(TRANSMITTANCE_LUT_WIDTH);
     let v = (f32(id.y) + 0.5) / f32(TRANSMITTANCE_LUT_HEIGHT);
     let r_mu = r_mu_from_transmittance_uv(a.bottom_radius, a.top_radius, u, v);

@@ -3,7 +3,7 @@
 
 /// T(r, μ) to the top boundary; 0 for rays that hit the ground. r is clamped into the shell.
 fn transmittance_to_top(tables: u32, r: Length, mu: Number) -> Spectrum {
-    let a = scene.bodies[tables].atmosphere;
+    let a = &scene.bodies[tables].atmosphere;
     let rc = clamp(r, a.bottom_radius, a.top_radius);
     if (ray_intersects_ground(a.bottom_radius, rc, mu)) {
         return Spectrum(0.0);
