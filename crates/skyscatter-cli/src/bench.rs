@@ -92,20 +92,31 @@ pub fn run(a: BenchArgs) -> Result<(), Error> {
 }
 
 /// `bench --gpu`: per-pass GPU timestamps and whole 1920×1080 frames (every table rebuilt each
-/// frame) on both paths of the GPU renderer, on the `earth` preset.
+/// frame) on both paths of the GPU renderer, on the `earth` preset (the march timed smaller and
+/// scaled); then the LUT path's frames with its tables kept: the compute and the render
+/// variant of the per-pixel pass, and the frame of a moving sun.
 fn run_gpu(a: &BenchArgs) -> Result<(), Error> {
-    use skyscatter_gpu::bench::{bench_scene, time_frames, PathTimings};
+    use skyscatter_gpu::bench::{bench_scene, time_frames, time_view_frames, PathTimings, SUN_STEP_DEG};
     use skyscatter_gpu::Path;
     let (width, height) = (a.width, a.height);
     let gpu = skyscatter_gpu::Gpu::new()?;
     let mut renderer = skyscatter_gpu::SkyRenderer::new(&gpu.device, &gpu.queue, skyscatter_gpu::bindings::LUT_FORMAT);
     let lut_frames = a.frames.max(1);
     let march_frames = (a.frames / 10).max(1);
-    let lut = time_frames(&gpu, &mut renderer, &bench_scene(Path::Lut, width, height)?, lut_frames, true)?;
+    let lut_scene = bench_scene(Path::Lut, width, height)?;
+    let lut = time_frames(&gpu, &mut renderer, &lut_scene, lut_frames, true)?;
+    let view = time_view_frames(&gpu, &mut renderer, &lut_scene, lut_frames)?;
+    // The march is per pixel: timed on a quarter of each side (a sixteenth of the pixels, at
+    // least 1×1) and scaled by the pixel count, so that a software rasteriser's minute-long frame
+    // does not dominate the run. Its tables do not grow with the picture, so the scaled figure
+    // is an upper bound.
+    let (march_width, march_height) = (width.div_ceil(4), height.div_ceil(4));
+    let march_scale = f64::from(width) * f64::from(height) / (f64::from(march_width) * f64::from(march_height));
     let march = if a.lut_only {
         None
     } else {
-        Some(time_frames(&gpu, &mut renderer, &bench_scene(Path::RayMarch, width, height)?, march_frames, false)?)
+        let scene = bench_scene(Path::RayMarch, march_width, march_height)?;
+        Some(time_frames(&gpu, &mut renderer, &scene, march_frames, false)?)
     };
     let passes = |p: &[(skyscatter_gpu::shaders::Pass, f64)]| {
         serde_json::Value::Object(p.iter().map(|(p, ms)| (p.label().to_string(), serde_json::json!(ms))).collect())
@@ -121,13 +132,26 @@ fn run_gpu(a: &BenchArgs) -> Result<(), Error> {
             "lut_frame_host_ms": lut.host_frame_ms,
             "lut_passes_ms": passes(&lut.passes),
             "lut_passes_host_ms": passes(&lut.host_passes),
+            "lut_view_compute_ms": view.compute_ms,
+            "lut_view_display_ms": view.display_ms,
+            "lut_sun_moving_display_ms": view.sun_moving_display_ms,
+            "lut_sun_step_deg": SUN_STEP_DEG,
+            "lut_view_timing": "host clock around a blocking submit, median; tables built once before",
         });
         if let Some(march) = &march {
             out["raymarch_frames"] = serde_json::json!(march_frames);
-            out["raymarch_frame_ms"] = serde_json::json!(march.frame_ms);
-            out["raymarch_over_lut"] = serde_json::json!(march.frame_ms / lut.frame_ms);
-            out["raymarch_frame_host_ms"] = serde_json::json!(march.host_frame_ms);
-            out["raymarch_passes_ms"] = passes(&march.passes);
+            out["raymarch_frame_ms"] = serde_json::json!(march.frame_ms * march_scale);
+            out["raymarch_over_lut"] = serde_json::json!(march.frame_ms * march_scale / lut.frame_ms);
+            out["raymarch_frame_host_ms"] = serde_json::json!(march.host_frame_ms * march_scale);
+            out["raymarch_scaled_from"] = serde_json::json!({
+                "width": march_width,
+                "height": march_height,
+                "frame_ms": march.frame_ms,
+                "frame_host_ms": march.host_frame_ms,
+                "passes_ms": passes(&march.passes),
+                "scale": march_scale,
+                "how": "the whole frame measured at this size, times the pixel ratio (an upper bound: the tables do not grow with the picture)",
+            });
         }
         println!("{out}");
     } else {
@@ -154,9 +178,17 @@ fn run_gpu(a: &BenchArgs) -> Result<(), Error> {
             println!("    {:<30} {:>10.3} ms", "whole frame, host clock", t.host_frame_ms);
         };
         print(&lut, lut_frames);
+        println!("  LUT path, tables kept ({lut_frames} frames, host clock)");
+        println!("    {:<30} {:>10.3} ms", "per-pixel compute pass", view.compute_ms);
+        println!("    {:<30} {:>10.3} ms", "per-pixel render pass (8-bit)", view.display_ms);
+        println!("    {:<30} {:>10.3} ms", format!("sun +{SUN_STEP_DEG}° per frame"), view.sun_moving_display_ms);
         if let Some(march) = &march {
             print(march, march_frames);
-            println!("  ray march / LUT: {:.1}×", march.frame_ms / lut.frame_ms);
+            println!(
+                "  ray march at {march_width}×{march_height}, × {march_scale:.1} for {width}×{height}: {:.1} ms, {:.1}× the LUT frame",
+                march.frame_ms * march_scale,
+                march.frame_ms * march_scale / lut.frame_ms
+            );
         }
     }
     Ok(())

@@ -1,7 +1,7 @@
 //! GPU benchmark: the time of each pass (GPU timestamps) and of a whole frame, every table
 //! rebuilt, on the LUT path and on the ray-march path.
 
-use crate::headless::{output_texture, read_buffer, Gpu};
+use crate::headless::{display_texture, output_texture, read_buffer, tone_map_buffer, Gpu, DISPLAY_FORMAT};
 use crate::renderer::{Path, SkyRenderer};
 use crate::shaders::Pass;
 use skyscatter::scene::RenderPath;
@@ -144,4 +144,77 @@ pub fn time_frames(
         host_frame_ms: median(host),
         gpu_timestamps: query_set.is_some(),
     })
+}
+
+/// What a frame costs once the tables exist (the viewer's frames), host clock around a blocking
+/// submit, medians. units: ms.
+#[derive(Clone, Copy, Debug)]
+pub struct ViewTimings {
+    /// The per-pixel compute pass (`record_view`, nothing changed: no table rebuilt) into a
+    /// storage texture of linear radiance.
+    pub compute_ms: f64,
+    /// The per-pixel render pass straight into an 8-bit display target, tone-mapped
+    /// (`record_display`, no table rebuilt).
+    pub display_ms: f64,
+    /// The sun raised 0.1° before each frame: the sky-view table rebuilt (the tables of the
+    /// bodies kept), then the render pass into the display target.
+    pub sun_moving_display_ms: f64,
+}
+
+/// The sun's step per frame of `ViewTimings::sun_moving_display_ms`. units: degrees.
+pub const SUN_STEP_DEG: f64 = 0.1;
+
+/// Time `frames` frames (after one warm-up) of each `ViewTimings` case for `scene` (on the LUT
+/// path; its tables are built first).
+pub fn time_view_frames(
+    gpu: &Gpu,
+    renderer: &mut SkyRenderer,
+    scene: &Scene,
+    frames: usize,
+) -> Result<ViewTimings, Error> {
+    renderer.add_display_format(DISPLAY_FORMAT);
+    renderer.update(scene)?;
+    let (w, h) = renderer.size().expect("prepared");
+    let storage = output_texture(&gpu.device, w, h);
+    let storage_view = storage.create_view(&Default::default());
+    let display = display_texture(&gpu.device, w, h);
+    let display_view = display.create_view(&Default::default());
+    let sun = scene.suns.first().map_or(glam::DVec3::ONE, |s| s.irradiance);
+    let tone = tone_map_buffer(&gpu.device, &skyscatter::render::ToneMap::new(sun, scene.camera.exposure_ev));
+    let mut encoder = gpu.device.create_command_encoder(&Default::default());
+    renderer.record(&mut encoder, &storage_view);
+    blocking_submit_ms(gpu, encoder);
+    let time = |renderer: &mut SkyRenderer, record: &mut dyn FnMut(&mut SkyRenderer, &mut wgpu::CommandEncoder)| {
+        let mut times = Vec::new();
+        for frame in 0..frames + 1 {
+            let mut encoder = gpu.device.create_command_encoder(&Default::default());
+            record(renderer, &mut encoder);
+            let ms = blocking_submit_ms(gpu, encoder);
+            if frame > 0 {
+                times.push(ms);
+            }
+        }
+        median(times)
+    };
+    let compute_ms = time(renderer, &mut |r, e| r.record_view(e, &storage_view));
+    let display_ms = time(renderer, &mut |r, e| {
+        r.record_display(e, &display_view, DISPLAY_FORMAT, &tone, false);
+    });
+    let mut moving = scene.clone();
+    let mut failed = None;
+    let sun_moving_display_ms = time(renderer, &mut |r, e| {
+        if let Some(s) = moving.suns.first_mut() {
+            // Up by a step, back to the start before it would pass the zenith.
+            let start = scene.suns[0].elevation_deg;
+            s.elevation_deg = if s.elevation_deg + SUN_STEP_DEG < 89.0 { s.elevation_deg + SUN_STEP_DEG } else { start };
+        }
+        if let Err(err) = r.update(&moving) {
+            failed = Some(err);
+        }
+        r.record_display(e, &display_view, DISPLAY_FORMAT, &tone, false);
+    });
+    if let Some(err) = failed {
+        return Err(err);
+    }
+    Ok(ViewTimings { compute_ms, display_ms, sun_moving_display_ms })
 }
