@@ -15,3 +15,7 @@ $bin render --preset earth --multiple-scattering reference --sun-elevation 30 --
 for p in earth earth-orbit lunar-eclipse mars; do
   $bin render --gpu --preset "$p" --width 480 --height 270 --quiet -o "docs/gpu/$p.png"
 done
+# The web viewer as a user sees it (headless chromium, software WebGPU; needs scripts/build-web.sh
+# before the cargo build above, and the browser tests' npm packages).
+(cd crates/skyscatter-web/tests && npm ci --no-audit --no-fund --silent)
+node crates/skyscatter-web/tests/screenshot.mjs docs/web-viewer.png
