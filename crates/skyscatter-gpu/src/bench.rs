@@ -206,7 +206,8 @@ pub fn time_view_frames(
         if let Some(s) = moving.suns.first_mut() {
             // Up by a step, back to the start before it would pass the zenith.
             let start = scene.suns[0].elevation_deg;
-            s.elevation_deg = if s.elevation_deg + SUN_STEP_DEG < 89.0 { s.elevation_deg + SUN_STEP_DEG } else { start };
+            s.elevation_deg =
+                if s.elevation_deg + SUN_STEP_DEG < 89.0 { s.elevation_deg + SUN_STEP_DEG } else { start };
         }
         if let Err(err) = r.update(&moving) {
             failed = Some(err);

@@ -31,10 +31,19 @@ pub enum Resource {
     RefractionLut,
     /// The display's tone map (`uniforms::ToneMap`), the caller's buffer.
     ToneMap,
+    /// Bilinear, clamp-to-edge: the hardware filtering of the tables stored in a filterable
+    /// format (`SKY_VIEW_LUT_FORMAT`).
+    LinearSampler,
 }
 
 /// The LUTs' texel format: half floats cannot hold the 1e-4 transmittances of long paths.
 pub const LUT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
+
+/// The sky-view LUT's texel format. It holds radiance seen by the camera, which spans no
+/// decades the way a transmittance does, so half floats (11-bit significands, 5e-4 relative)
+/// keep the GPU within its bound against the CPU; unlike Rgba32Float they are filterable on
+/// every WebGPU device, so each pixel reads the table with one hardware-filtered sample.
+pub const SKY_VIEW_LUT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 
 pub const ALL_RESOURCES: &[Resource] = &[
     Resource::Scene,
@@ -58,6 +67,7 @@ pub const ALL_RESOURCES: &[Resource] = &[
     Resource::ColorOut,
     Resource::RefractionLut,
     Resource::ToneMap,
+    Resource::LinearSampler,
 ];
 
 /// WGSL's name of a storage texel format.
@@ -98,6 +108,7 @@ impl Resource {
             Resource::ColorOut => "color_out",
             Resource::RefractionLut => "refraction_lut",
             Resource::ToneMap => "tone_map",
+            Resource::LinearSampler => "linear_sampler",
         }
     }
 
@@ -105,6 +116,7 @@ impl Resource {
     /// the picture (and of the aerial-perspective output).
     pub fn wgsl_declaration(self, output: wgpu::TextureFormat) -> String {
         let lut = wgsl_texel_format(LUT_FORMAT);
+        let sky_view = wgsl_texel_format(SKY_VIEW_LUT_FORMAT);
         let out = wgsl_texel_format(output);
         let name = self.wgsl_name();
         match self {
@@ -118,7 +130,7 @@ impl Resource {
             Resource::GroundIrradiance => format!("<storage, read> {name}: array<vec4<f32>>"),
             Resource::GroundIrradianceOut => format!("<storage, read_write> {name}: array<vec4<f32>>"),
             Resource::SkyViewLut | Resource::ColorIn => format!(" {name}: texture_2d<f32>"),
-            Resource::SkyViewLutOut => format!(" {name}: texture_storage_2d<{lut}, write>"),
+            Resource::SkyViewLutOut => format!(" {name}: texture_storage_2d<{sky_view}, write>"),
             Resource::AerialInscattering | Resource::AerialTransmittance => format!(" {name}: texture_3d<f32>"),
             Resource::AerialInscatteringOut | Resource::AerialTransmittanceOut => {
                 format!(" {name}: texture_storage_3d<{lut}, write>")
@@ -128,6 +140,7 @@ impl Resource {
             Resource::RadianceOut => format!("<storage, read_write> {name}: array<vec4<f32>>"),
             Resource::DepthIn => format!(" {name}: texture_depth_2d"),
             Resource::ToneMap => format!("<uniform> {name}: ToneMap"),
+            Resource::LinearSampler => format!(" {name}: sampler"),
         }
     }
 
@@ -146,7 +159,10 @@ impl Resource {
         output: wgpu::TextureFormat,
         visibility: wgpu::ShaderStages,
     ) -> wgpu::BindGroupLayoutEntry {
-        use wgpu::{BindingType, BufferBindingType, StorageTextureAccess, TextureSampleType, TextureViewDimension};
+        use wgpu::{
+            BindingType, BufferBindingType, SamplerBindingType, StorageTextureAccess, TextureSampleType,
+            TextureViewDimension,
+        };
         let texture = |view_dimension| BindingType::Texture {
             sample_type: TextureSampleType::Float { filterable: false },
             view_dimension,
@@ -170,8 +186,13 @@ impl Resource {
             Resource::GroundIrradianceOut | Resource::RadianceOut => {
                 buffer(BufferBindingType::Storage { read_only: false })
             }
-            Resource::SkyViewLut | Resource::ColorIn => texture(TextureViewDimension::D2),
-            Resource::SkyViewLutOut => storage_texture(LUT_FORMAT, TextureViewDimension::D2),
+            Resource::SkyViewLut => BindingType::Texture {
+                sample_type: TextureSampleType::Float { filterable: true },
+                view_dimension: TextureViewDimension::D2,
+                multisampled: false,
+            },
+            Resource::ColorIn => texture(TextureViewDimension::D2),
+            Resource::SkyViewLutOut => storage_texture(SKY_VIEW_LUT_FORMAT, TextureViewDimension::D2),
             Resource::AerialInscattering | Resource::AerialTransmittance => texture(TextureViewDimension::D3),
             Resource::AerialInscatteringOut | Resource::AerialTransmittanceOut => {
                 storage_texture(LUT_FORMAT, TextureViewDimension::D3)
@@ -182,6 +203,7 @@ impl Resource {
                 view_dimension: TextureViewDimension::D2,
                 multisampled: false,
             },
+            Resource::LinearSampler => BindingType::Sampler(SamplerBindingType::Filtering),
         };
         wgpu::BindGroupLayoutEntry { binding: self.binding(), visibility, ty, count: None }
     }

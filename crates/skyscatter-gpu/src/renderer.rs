@@ -16,7 +16,7 @@
 //! Every table is rebuilt by every `record`: the whole rebuild is a few compute passes, cheap
 //! enough to do each frame, so a changed parameter can never leave a stale table behind.
 
-use crate::bindings::{Resource, LUT_FORMAT};
+use crate::bindings::{Resource, LUT_FORMAT, SKY_VIEW_LUT_FORMAT};
 use crate::constants::*;
 use crate::shaders::Pass;
 use crate::shape::{SceneShape, Sunlight};
@@ -118,13 +118,24 @@ fn table(
     dimension: wgpu::TextureDimension,
     view: wgpu::TextureViewDimension,
 ) -> Table {
+    table_in(device, label, size, dimension, view, LUT_FORMAT)
+}
+
+fn table_in(
+    device: &wgpu::Device,
+    label: &str,
+    size: wgpu::Extent3d,
+    dimension: wgpu::TextureDimension,
+    view: wgpu::TextureViewDimension,
+    format: wgpu::TextureFormat,
+) -> Table {
     let texture = device.create_texture(&wgpu::TextureDescriptor {
         label: Some(label),
         size,
         mip_level_count: 1,
         sample_count: 1,
         dimension,
-        format: LUT_FORMAT,
+        format,
         usage: wgpu::TextureUsages::STORAGE_BINDING
             | wgpu::TextureUsages::TEXTURE_BINDING
             | wgpu::TextureUsages::COPY_SRC,
@@ -235,6 +246,7 @@ pub struct SkyRenderer {
     multiple_scattering_placeholder: Table,
     ground_irradiance: wgpu::Buffer,
     sky_view: Table,
+    linear_sampler: wgpu::Sampler,
     aerial_inscattering: Table,
     aerial_transmittance: Table,
     /// The traced refraction of each body's atmosphere (`skyscatter::refraction`), written from
@@ -309,13 +321,20 @@ impl SkyRenderer {
         );
         let multiple_scattering_placeholder =
             table(device, "multiple-scattering placeholder", extent(1, 1, layers), d2, array);
-        let sky_view = table(
+        let sky_view = table_in(
             device,
             "sky-view LUT",
             extent(SKY_VIEW_LUT_WIDTH, SKY_VIEW_LUT_HEIGHT, 1),
             d2,
             wgpu::TextureViewDimension::D2,
+            SKY_VIEW_LUT_FORMAT,
         );
+        let linear_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("linear, clamp to edge"),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            ..Default::default()
+        });
         let n = AERIAL_PERSPECTIVE_SIZE as usize;
         let d3 = wgpu::TextureDimension::D3;
         let aerial_inscattering =
@@ -358,6 +377,7 @@ impl SkyRenderer {
             multiple_scattering_placeholder,
             ground_irradiance,
             sky_view,
+            linear_sampler,
             aerial_inscattering,
             aerial_transmittance,
             refraction,
@@ -469,6 +489,7 @@ impl SkyRenderer {
                 wgpu::BindingResource::TextureView(&self.aerial_transmittance.view)
             }
             Resource::RefractionLut => wgpu::BindingResource::TextureView(&self.refraction.view),
+            Resource::LinearSampler => wgpu::BindingResource::Sampler(&self.linear_sampler),
             _ => return None,
         })
     }

@@ -56,7 +56,7 @@ pub const MODULES: &[Module] = &[
     module!("bodies", ["transmittance", "transmittance_table", "refraction", "solar_disc"], [Scene]),
     module!("scattering", ["bodies", "multiple_scattering", "ground_irradiance_table"], [Scene]),
     module!("camera", [], [Scene]),
-    module!("sky_view", ["lut", "transmittance_table", "refraction"], [Scene, SkyViewLut]),
+    module!("sky_view", ["lut", "transmittance_table", "refraction"], [Scene, SkyViewLut, LinearSampler]),
     module!("tone_map", [], []),
     // Passes.
     module!("transmittance_lut", ["transmittance", "lut"], [Scene]),

@@ -1,14 +1,14 @@
 // Hillaire 2020 §5.3 sky-view LUT for body 0 and light 0, read back per pixel (mirrors
 // `SkyView::radiance` in render.rs). The camera is at the frame origin.
 
-/// Bilinear in the sky-view LUT with the rows restricted to [row0, row1].
+/// Bilinear in the sky-view LUT with the rows restricted to [row0, row1] (`Table2::
+/// sample_clamped`), by the hardware: one filtered sample. The row coordinate is clamped to the
+/// centres of rows row0 and row1, where the filter gives the row beyond weight 0, so sky and
+/// ground rows never mix at the horizon (Hillaire's texel-aligned split, v = ½ between them).
 fn sample_sky_view(uv: vec2<f32>, row0: u32, row1: u32) -> Spectrum {
-    let t = bilinear_taps(uv, sky_view_size(), row0, row1);
-    let a = textureLoad(sky_view_lut, t.lo, 0).xyz;
-    let b = textureLoad(sky_view_lut, vec2<u32>(t.hi.x, t.lo.y), 0).xyz;
-    let c = textureLoad(sky_view_lut, vec2<u32>(t.lo.x, t.hi.y), 0).xyz;
-    let d = textureLoad(sky_view_lut, t.hi, 0).xyz;
-    return bilinear_mix(a, b, c, d, t.f);
+    let h = f32(SKY_VIEW_LUT_HEIGHT);
+    let v = clamp(uv.y, (f32(row0) + 0.5) / h, (f32(row1) + 0.5) / h);
+    return textureSampleLevel(sky_view_lut, linear_sampler, vec2<f32>(uv.x, v), 0.0).xyz;
 }
 
 /// `SkyView::radiance`: the table (in-scattering, and the ground through the air in front of
