@@ -75,20 +75,31 @@ pub struct Image {
     pub path: Path,
 }
 
-/// An Rgba32Float storage texture of `width × height` with copy-out.
-pub fn output_texture(device: &wgpu::Device, width: u32, height: u32) -> wgpu::Texture {
+/// A 2-D texture of `width × height`, one level, one sample.
+fn texture_2d(
+    device: &wgpu::Device,
+    label: &str,
+    (width, height): (u32, u32),
+    format: wgpu::TextureFormat,
+    usage: wgpu::TextureUsages,
+) -> wgpu::Texture {
     device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("picture"),
+        label: Some(label),
         size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
         mip_level_count: 1,
         sample_count: 1,
         dimension: wgpu::TextureDimension::D2,
-        format: wgpu::TextureFormat::Rgba32Float,
-        usage: wgpu::TextureUsages::STORAGE_BINDING
-            | wgpu::TextureUsages::COPY_SRC
-            | wgpu::TextureUsages::TEXTURE_BINDING,
+        format,
+        usage,
         view_formats: &[],
     })
+}
+
+/// An Rgba32Float storage texture of `width × height` with copy-out.
+pub fn output_texture(device: &wgpu::Device, width: u32, height: u32) -> wgpu::Texture {
+    use wgpu::TextureUsages as U;
+    let usage = U::STORAGE_BINDING | U::COPY_SRC | U::TEXTURE_BINDING;
+    texture_2d(device, "picture", (width, height), wgpu::TextureFormat::Rgba32Float, usage)
 }
 
 /// Read a buffer back (it must have MAP_READ usage).
@@ -150,16 +161,8 @@ pub const DISPLAY_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 
 /// A `DISPLAY_FORMAT` render target of `width × height` with copy-out, for `record_display`.
 pub fn display_texture(device: &wgpu::Device, width: u32, height: u32) -> wgpu::Texture {
-    device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("display picture"),
-        size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: DISPLAY_FORMAT,
-        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-        view_formats: &[],
-    })
+    let usage = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC;
+    texture_2d(device, "display picture", (width, height), DISPLAY_FORMAT, usage)
 }
 
 /// Copy a `DISPLAY_FORMAT` texture to the host as RGB rows of 8-bit values.

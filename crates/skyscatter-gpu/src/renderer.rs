@@ -164,6 +164,33 @@ struct DisplayPass {
     pipelines: HashMap<(wgpu::TextureFormat, SceneShape), wgpu::RenderPipeline>,
 }
 
+/// One render pass that clears `target` and draws `pipeline` (whose vertex stage is
+/// `full_screen_triangle`, full_screen.wgsl) over all of it with bind group 0 `group`.
+pub fn draw_full_screen(
+    encoder: &mut wgpu::CommandEncoder,
+    label: &str,
+    target: &wgpu::TextureView,
+    pipeline: &wgpu::RenderPipeline,
+    group: &wgpu::BindGroup,
+) {
+    let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some(label),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view: target,
+            depth_slice: None,
+            resolve_target: None,
+            ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::BLACK), store: wgpu::StoreOp::Store },
+        })],
+        depth_stencil_attachment: None,
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    });
+    pass.set_pipeline(pipeline);
+    pass.set_bind_group(0, group, &[]);
+    pass.draw(0..3, 0..1);
+}
+
 /// The module `record_display` draws with.
 pub const DISPLAY_MODULE: &str = "display_sky_view";
 
@@ -198,7 +225,7 @@ impl DisplayPass {
                 layout: Some(&self.pipeline_layout),
                 vertex: wgpu::VertexState {
                     module: &self.module,
-                    entry_point: Some("display_sky_view_vertex"),
+                    entry_point: Some("full_screen_triangle"),
                     compilation_options: wgpu::PipelineCompilationOptions {
                         constants: &constants,
                         ..Default::default()
@@ -622,22 +649,7 @@ impl SkyRenderer {
             layout: &self.display.layout,
             entries: &entries,
         });
-        let mut rpass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("display sky view"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: target,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::BLACK), store: wgpu::StoreOp::Store },
-            })],
-            depth_stencil_attachment: None,
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
-        rpass.set_pipeline(pipeline);
-        rpass.set_bind_group(0, &group, &[]);
-        rpass.draw(0..3, 0..1);
+        draw_full_screen(encoder, "display sky view", target, pipeline, &group);
         true
     }
 

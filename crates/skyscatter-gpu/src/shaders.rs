@@ -58,6 +58,7 @@ pub const MODULES: &[Module] = &[
     module!("camera", [], [Scene]),
     module!("sky_view", ["lut", "transmittance_table", "refraction"], [Scene, SkyViewLut, LinearSampler]),
     module!("tone_map", [], []),
+    module!("full_screen", [], []),
     // Passes.
     module!("transmittance_lut", ["transmittance", "lut"], [Scene]),
     module!("ground_irradiance", ["multiple_scattering"], [Scene]),
@@ -69,7 +70,7 @@ pub const MODULES: &[Module] = &[
     module!("radiance_rays", ["scattering"], [Scene, Rays]),
     module!("apply_aerial_perspective", ["camera"], [Scene, AerialInscattering, AerialTransmittance, ColorIn, DepthIn]),
     // Render passes.
-    module!("display_sky_view", ["sky_view", "camera", "tone_map"], [Scene, ToneMap]),
+    module!("display_sky_view", ["sky_view", "camera", "tone_map", "full_screen"], [Scene, ToneMap]),
 ];
 
 pub fn module(name: &str) -> &'static Module {

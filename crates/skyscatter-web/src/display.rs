@@ -29,10 +29,11 @@ pub fn radiance_texture(
     (texture, view)
 }
 
-/// `display.wgsl` with the renderer's tone map (`tone_map.wgsl`), the one the LUT path's
-/// display pass uses: both draw the same values.
+/// `display.wgsl` with the renderer's tone map (`tone_map.wgsl`, the one the LUT path's
+/// display pass uses: both draw the same values) and full-screen triangle (`full_screen.wgsl`).
 pub fn display_source() -> String {
-    format!("{}\n{}", skyscatter_gpu::shaders::module("tone_map").source, include_str!("display.wgsl"))
+    let module = |name: &str| skyscatter_gpu::shaders::module(name).source;
+    format!("{}\n{}\n{}", module("tone_map"), module("full_screen"), include_str!("display.wgsl"))
 }
 
 pub struct Display {
@@ -90,7 +91,7 @@ impl Display {
             layout: Some(&pipeline_layout),
             vertex: wgpu::VertexState {
                 module: &module,
-                entry_point: Some("vs_main"),
+                entry_point: Some("full_screen_triangle"),
                 compilation_options: Default::default(),
                 buffers: &[],
             },
@@ -149,21 +150,6 @@ impl Display {
     /// Draw the tone-mapped radiance into `target` (the canvas's texture, the radiance's size).
     pub fn record(&self, encoder: &mut wgpu::CommandEncoder, target: &wgpu::TextureView) {
         let Some((_, _, group)) = &self.radiance else { return };
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("display"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: target,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::BLACK), store: wgpu::StoreOp::Store },
-            })],
-            depth_stencil_attachment: None,
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
-        pass.set_pipeline(&self.pipeline);
-        pass.set_bind_group(0, group, &[]);
-        pass.draw(0..3, 0..1);
+        skyscatter_gpu::renderer::draw_full_screen(encoder, "display", target, &self.pipeline, group);
     }
 }

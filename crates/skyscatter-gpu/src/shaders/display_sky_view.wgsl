@@ -2,12 +2,7 @@
 // record_display`): each fragment is `render_sky_view`'s pixel, tone-mapped. No full-resolution
 // radiance texture is written by one pass and read again by another.
 
-// One triangle covering the target.
-@vertex
-fn display_sky_view_vertex(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> {
-    let xy = vec2<f32>(f32((i << 1u) & 2u), f32(i & 2u)) * 2.0 - 1.0;
-    return vec4<f32>(xy, 0.0, 1.0);
-}
+// The vertex stage is `full_screen_triangle` (full_screen.wgsl).
 
 @fragment
 fn display_sky_view_fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {

@@ -1,0 +1,8 @@
+// One triangle covering a render target (clip space −1…3 in x and y), the vertex stage of every
+// full-screen render pass: `record_display`'s and the web viewer's display pass.
+
+@vertex
+fn full_screen_triangle(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> {
+    let xy = vec2<f32>(f32((i << 1u) & 2u), f32(i & 2u)) * 2.0 - 1.0;
+    return vec4<f32>(xy, 0.0, 1.0);
+}
