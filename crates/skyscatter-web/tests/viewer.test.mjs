@@ -219,6 +219,33 @@ test('no console errors', () => {
   assert.deepEqual(consoleErrors, []);
 });
 
+test('the benchmark protocol: sunstep raises the sun each frame; a bad one is refused', async () => {
+  // ?bench=2: 3 warm-up frames and 2 timed ones, each after raising the sun by 0.5°.
+  const p = await browser.newPage({ viewport: { width: 320, height: 180 } });
+  watch(p);
+  try {
+    await p.goto(`${server.url}?bench=2&sunstep=0.5&preset=earth&sun_el=20`);
+    await p.waitForFunction(() => window.__skyscatterBench, null, { timeout: FRAME_TIMEOUT });
+    const bench = await p.evaluate(() => window.__skyscatterBench);
+    assert.equal(bench.sunstep, 0.5);
+    assert.equal(bench.frames, 2);
+    assert.ok(bench.ms_per_frame_median > 0, JSON.stringify(bench));
+    const state = await p.evaluate(() => window.skyscatter.state());
+    assert.equal(state.sun_el, 22.5, `sun after 5 steps of 0.5° from 20°: ${JSON.stringify(state)}`);
+    // `bench` and `sunstep` belong to the page, not to the picture's URL state.
+    const url = new URL(p.url());
+    assert.ok(!url.searchParams.has('bench') && !url.searchParams.has('sunstep'), p.url());
+
+    await p.goto(`${server.url}?bench=1&sunstep=abc&preset=earth`);
+    await p.waitForFunction(() => document.getElementById('status').textContent.includes('sunstep'),
+      null, { timeout: FRAME_TIMEOUT });
+    assert.match(await p.locator('#status').textContent(), /sunstep: abc is not a number of degrees in \[0, 10\]/);
+    assert.equal(await p.evaluate(() => window.__skyscatterBench), undefined);
+  } finally {
+    await p.close();
+  }
+});
+
 test('without WebGPU the page says what is missing', async () => {
   // WebGPU turned off in the browser itself: navigator.gpu is gone.
   const plain = await launch(['--no-sandbox', '--disable-blink-features=WebGPU']);
