@@ -618,22 +618,12 @@ impl SkyRenderer {
         tone_map: &wgpu::Buffer,
         tables: bool,
     ) -> bool {
-        use std::sync::atomic::Ordering::Relaxed;
         let frame = self.frame();
         let Some(pipeline) = self.display.pipelines.get(&(format, frame.shape)).filter(|_| frame.path == Path::Lut)
         else {
             return false;
         };
-        for pass in self.passes() {
-            let wanted = match pass {
-                Pass::RenderSkyView | Pass::RenderMarch => false,
-                Pass::SkyViewLut => !self.sky_view_current.swap(true, Relaxed) || tables,
-                _ => tables,
-            };
-            if wanted {
-                self.record_pass_timed(encoder, pass, target, None);
-            }
-        }
+        self.record_tables(encoder, tables);
         let entries: Vec<wgpu::BindGroupEntry> = crate::shaders::resources(DISPLAY_MODULE, &[])
             .into_iter()
             .map(|r| wgpu::BindGroupEntry {
@@ -802,11 +792,22 @@ impl SkyRenderer {
     /// or `record_view` built it (the camera's position, the suns, the bodies, the settings): a
     /// camera that only turns costs the per-pixel lookup alone.
     pub fn record_view(&self, encoder: &mut wgpu::CommandEncoder, target: &wgpu::TextureView) {
+        self.record_tables(encoder, false);
+        for pass in self.passes().into_iter().filter(|p| p.draws_picture()) {
+            self.record_pass_timed(encoder, pass, target, None);
+        }
+    }
+
+    /// The prepared frame's table passes: with `all`, every one (as `record`); else only the
+    /// sky-view LUT, and only when it is stale (as `record_view`).
+    fn record_tables(&self, encoder: &mut wgpu::CommandEncoder, all: bool) {
         use std::sync::atomic::Ordering::Relaxed;
-        for pass in self.passes() {
-            let rebuild_sky_view = pass == Pass::SkyViewLut && !self.sky_view_current.swap(true, Relaxed);
-            if rebuild_sky_view || matches!(pass, Pass::RenderSkyView | Pass::RenderMarch) {
-                self.record_pass_timed(encoder, pass, target, None);
+        for pass in self.passes().into_iter().filter(|p| !p.draws_picture()) {
+            // The swap runs for every frame with a sky-view LUT, so that it is marked current.
+            let stale_sky_view = pass == Pass::SkyViewLut && !self.sky_view_current.swap(true, Relaxed);
+            if all || stale_sky_view {
+                let dispatches = self.dispatches(pass, self.frame());
+                self.dispatch_shapes(encoder, pass, &self.table_groups[&pass], &dispatches, None);
             }
         }
     }

@@ -187,6 +187,11 @@ impl Pass {
         }
     }
 
+    /// Whether the pass writes the picture (the caller's target) rather than a table.
+    pub fn draws_picture(self) -> bool {
+        matches!(self, Pass::RenderSkyView | Pass::RenderMarch)
+    }
+
     /// What the pass writes.
     pub fn outputs(self) -> &'static [Resource] {
         match self {
