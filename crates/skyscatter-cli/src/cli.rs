@@ -16,6 +16,8 @@ pub struct Cli {
 pub enum Command {
     /// Render a picture (PNG: tone-mapped sRGB; EXR: linear radiance).
     Render(RenderArgs),
+    /// The sun's and the sky's light at the camera, for lighting a scene: one JSON object.
+    Light(LightArgs),
     /// Radiance along rays read from a CSV, per unit solar irradiance (sun disc excluded).
     Radiance(RadianceArgs),
     /// List the embedded presets, or print one as TOML.
@@ -94,6 +96,29 @@ pub enum PathArg {
     SkyView,
 }
 
+/// Where the observer stands and where the sun is: the flags `render` and `light` share.
+#[derive(Args, Clone)]
+pub struct PlaceArgs {
+    /// Camera height above the surface of the scene's planet, metres.
+    #[arg(long)]
+    pub altitude: Option<f64>,
+    /// Sun elevation above the horizon, degrees.
+    #[arg(long, allow_hyphen_values = true)]
+    pub sun_elevation: Option<f64>,
+    /// Sun compass azimuth, degrees clockwise from north (default 180).
+    #[arg(long, allow_hyphen_values = true)]
+    pub sun_azimuth: Option<f64>,
+    /// Date and time (RFC 3339) for the sun's position; needs --latitude and --longitude.
+    #[arg(long, requires_all = ["latitude", "longitude"], conflicts_with_all = ["sun_elevation", "sun_azimuth"])]
+    pub time: Option<String>,
+    /// Observer latitude for --time, degrees north (−90 to 90).
+    #[arg(long, allow_hyphen_values = true, requires = "time")]
+    pub latitude: Option<f64>,
+    /// Observer longitude for --time, degrees east (−180 to 180).
+    #[arg(long, allow_hyphen_values = true, requires = "time")]
+    pub longitude: Option<f64>,
+}
+
 #[derive(Args)]
 pub struct RenderArgs {
     #[command(flatten)]
@@ -113,30 +138,14 @@ pub struct RenderArgs {
     /// Field of view in degrees: horizontal for perspective, across the circle for fisheye.
     #[arg(long)]
     pub fov: Option<f64>,
-    /// Camera height above the surface of the scene's planet, metres.
-    #[arg(long)]
-    pub altitude: Option<f64>,
     /// Look direction's elevation above the horizon, degrees.
     #[arg(long, allow_hyphen_values = true)]
     pub view_elevation: Option<f64>,
     /// Look direction's azimuth from the sun's azimuth, degrees clockwise seen from above.
     #[arg(long, allow_hyphen_values = true)]
     pub view_azimuth: Option<f64>,
-    /// Sun elevation above the horizon, degrees.
-    #[arg(long, allow_hyphen_values = true)]
-    pub sun_elevation: Option<f64>,
-    /// Sun compass azimuth, degrees clockwise from north (default 180).
-    #[arg(long, allow_hyphen_values = true)]
-    pub sun_azimuth: Option<f64>,
-    /// Date and time (RFC 3339) for the sun's position; needs --latitude and --longitude.
-    #[arg(long, requires_all = ["latitude", "longitude"], conflicts_with_all = ["sun_elevation", "sun_azimuth"])]
-    pub time: Option<String>,
-    /// Observer latitude for --time, degrees north (−90 to 90).
-    #[arg(long, allow_hyphen_values = true, requires = "time")]
-    pub latitude: Option<f64>,
-    /// Observer longitude for --time, degrees east (−180 to 180).
-    #[arg(long, allow_hyphen_values = true, requires = "time")]
-    pub longitude: Option<f64>,
+    #[command(flatten)]
+    pub place: PlaceArgs,
     /// Exposure in stops, applied before tone mapping.
     #[arg(long, allow_hyphen_values = true)]
     pub exposure: Option<f64>,
@@ -162,6 +171,30 @@ pub struct RenderArgs {
     #[arg(long)]
     pub json: bool,
     /// Render on the GPU (wgpu over Vulkan; f32 shaders mirroring the CPU model).
+    #[arg(long)]
+    pub gpu: bool,
+}
+
+#[derive(Args)]
+pub struct LightArgs {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    #[command(flatten)]
+    pub place: PlaceArgs,
+    /// Integrate spectrally with N wavelengths over 360–830 nm (3 to 471): every value in linear
+    /// Rec.709, photometric (cd m⁻², lx).
+    #[arg(long, value_name = "N")]
+    pub spectral: Option<usize>,
+    /// Width of the equirect panorama the sky is integrated from (height: half of it; 8 to
+    /// 4096, even heights only). Default 256, and 64 in the reference mode, which path traces
+    /// every direction.
+    #[arg(long, value_name = "PIXELS")]
+    pub resolution: Option<u32>,
+    /// Print JSON (the only output; accepted for symmetry with the other commands).
+    #[arg(long)]
+    pub json: bool,
+    /// Render the sky's panorama on the GPU (the beams, a few transmittance evaluations, stay on
+    /// the CPU).
     #[arg(long)]
     pub gpu: bool,
 }

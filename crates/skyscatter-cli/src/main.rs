@@ -2,6 +2,7 @@
 
 mod bench;
 mod cli;
+mod light;
 mod radiance;
 mod render;
 mod validate;
@@ -39,6 +40,7 @@ fn main() -> ExitCode {
     let _ = ctrlc::set_handler(|| CANCEL.store(true, Ordering::SeqCst));
     let result = match args.command {
         cli::Command::Render(a) => render::run(a),
+        cli::Command::Light(a) => light::run(a),
         cli::Command::Radiance(a) => radiance::run(a),
         cli::Command::Presets(a) => cli::presets(a),
         cli::Command::Bench(a) => bench::run(a),

@@ -1,6 +1,6 @@
 //! `skyscatter render`.
 
-use crate::cli::{camera_model, load_scene, progress_bar, render_path, RenderArgs};
+use crate::cli::{camera_model, load_scene, progress_bar, render_path, PlaceArgs, RenderArgs};
 use crate::CANCEL;
 use skyscatter::output::{write_image, write_text, Format};
 use skyscatter::presets::DEFAULT_PRESET;
@@ -33,19 +33,37 @@ pub fn apply_flags(scene: &mut Scene, a: &RenderArgs) -> Result<(), Error> {
     if let Some(f) = a.fov {
         scene.camera.fov_deg = Some(f);
     }
-    if a.altitude.is_some() || a.view_elevation.is_some() || a.view_azimuth.is_some() {
+    if a.view_elevation.is_some() || a.view_azimuth.is_some() {
         // The observer's placement replaces a scene's absolute camera.
         scene.camera.position_m = None;
         scene.camera.look_at_m = None;
     }
-    if let Some(h) = a.altitude {
-        scene.observer.altitude_m = h;
-    }
+    apply_place(scene, &a.place)?;
     if let Some(e) = a.view_elevation {
         scene.camera.view_elevation_deg = e;
     }
     if let Some(az) = a.view_azimuth {
         scene.camera.view_azimuth_deg = az;
+    }
+    if let Some(ev) = a.exposure {
+        scene.camera.exposure_ev = ev;
+    }
+    if let Some(p) = a.path {
+        scene.render.path = render_path(p);
+    }
+    if a.no_sun {
+        scene.render.sun_disc = false;
+    }
+    Ok(())
+}
+
+/// Apply the observer's height and the sun's placement (angles, or a date and place).
+pub fn apply_place(scene: &mut Scene, a: &PlaceArgs) -> Result<(), Error> {
+    if let Some(h) = a.altitude {
+        // The observer's placement replaces a scene's absolute camera.
+        scene.camera.position_m = None;
+        scene.camera.look_at_m = None;
+        scene.observer.altitude_m = h;
     }
     let mut sun_angles = (a.sun_elevation, a.sun_azimuth);
     if let (Some(t), Some(lat), Some(lon)) = (&a.time, a.latitude, a.longitude) {
@@ -62,15 +80,6 @@ pub fn apply_flags(scene: &mut Scene, a: &RenderArgs) -> Result<(), Error> {
         if let Some(az) = sun_angles.1 {
             sun.azimuth_deg = az;
         }
-    }
-    if let Some(ev) = a.exposure {
-        scene.camera.exposure_ev = ev;
-    }
-    if let Some(p) = a.path {
-        scene.render.path = render_path(p);
-    }
-    if a.no_sun {
-        scene.render.sun_disc = false;
     }
     Ok(())
 }

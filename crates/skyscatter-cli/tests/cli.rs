@@ -273,3 +273,64 @@ fn a_successful_gpu_run_writes_nothing_on_stderr() {
     assert!(stderr.trim().is_empty(), "a successful run printed on stderr: {stderr}");
     assert!(png.exists());
 }
+
+/// `light --json` on every preset: one JSON object whose keys follow the README's schema, the
+/// beams' colours normalised to Y = 1, the global illuminance the beams on a horizontal surface
+/// plus the sky, and the frame the scene frame where the camera is placed in space.
+#[test]
+fn light_prints_the_schema_on_every_preset() {
+    let list = skyscatter(&["presets"]);
+    let names: Vec<String> = String::from_utf8_lossy(&list.stdout)
+        .lines()
+        .filter_map(|l| l.split_whitespace().next().map(str::to_string))
+        .collect();
+    assert!(names.len() >= 8, "{names:?}");
+    for name in &names {
+        let out = skyscatter(&["light", "--preset", name, "--resolution", "64", "--json"]);
+        assert!(out.status.success(), "{name}: {}", String::from_utf8_lossy(&out.stderr));
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
+        let lights = v["lights"].as_array().expect("lights");
+        assert!(!lights.is_empty(), "{name}");
+        for l in lights {
+            for key in ["name", "direction", "irradiance", "illuminance_lux", "color_linear_srgb"] {
+                assert!(l.get(key).is_some(), "{name}: light without {key}");
+            }
+            let d: Vec<f64> = l["direction"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+            assert!((d.iter().map(|x| x * x).sum::<f64>() - 1.0).abs() < 1e-9, "{name}: {d:?}");
+            if let Some(c) = l["color_linear_srgb"].as_array() {
+                let c: Vec<f64> = c.iter().map(|x| x.as_f64().unwrap()).collect();
+                let y = 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2];
+                assert!((y - 1.0).abs() < 1e-9, "{name}: colour {c:?} has Y {y}");
+            }
+        }
+        assert_eq!(v["sun"]["name"], lights[0]["name"], "{name}: one sun, so it is the brightest");
+        let sh = v["sky"]["sh"].as_array().expect("sh");
+        assert_eq!(sh.len(), 9, "{name}");
+        assert!(sh.iter().all(|row| row.as_array().is_some_and(|r| r.len() == 3)), "{name}");
+        let expected_frame = if name == "lunar-eclipse" || name == "full-moon" { "scene" } else { "enu" };
+        assert_eq!(v["frame"], expected_frame, "{name}");
+        if let (Some(global), Some(sky), Some(sun)) = (
+            v["global_horizontal_illuminance_lux"].as_f64(),
+            v["sky"]["illuminance_horizontal_lux"].as_f64(),
+            v["sun"]["illuminance_lux"].as_f64(),
+        ) {
+            let z = v["sun"]["direction"][2].as_f64().unwrap();
+            assert!((global - (sky + sun * z.max(0.0))).abs() <= 1e-9 * global.max(1.0), "{name}");
+        }
+    }
+    // Spectral: photometric units, the sky's Y is its illuminance.
+    let out = skyscatter(&["light", "--spectral", "6", "--resolution", "32"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["units"]["kind"], "photometric");
+    let e: Vec<f64> =
+        v["sky"]["irradiance_horizontal"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    let lux = v["sky"]["illuminance_horizontal_lux"].as_f64().unwrap();
+    assert!((0.2126 * e[0] + 0.7152 * e[1] + 0.0722 * e[2] - lux).abs() < 1e-9 * lux);
+    // A clear sky with the sun 10° up: the beam brings 20–80 klx normal to it, the sky 3–15 klx
+    // on the ground (daylight tables, e.g. the IES Lighting Handbook's clear-sky curves).
+    let sun = v["sun"]["illuminance_lux"].as_f64().unwrap();
+    assert!((20e3..80e3).contains(&sun) && (3e3..15e3).contains(&lux), "sun {sun} lx, sky {lux} lx");
+    assert_rejected(&["light", "--resolution", "30"], &["--resolution", "30", "multiple of 4"]);
+    assert_rejected(&["light", "--spectral", "1"], &["3 to 471"]);
+}

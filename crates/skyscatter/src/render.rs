@@ -9,7 +9,7 @@ use crate::lut::{
 use crate::refraction::ApparentDisc;
 use crate::scattering::{Context, RaySample};
 use crate::scene::{CameraModel, RenderPath, Scene};
-use crate::units::{Direction, Position, Spectrum, DEG, PI};
+use crate::units::{Direction, Position, Spectrum, DEG};
 use crate::Error;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -82,12 +82,7 @@ impl CameraRig {
                 let (cp, sp) = if rho > 0.0 { (dx / rho, dy / rho) } else { (1.0, 0.0) };
                 Some(self.forward * theta.cos() + (self.right * cp + self.up * sp) * theta.sin())
             }
-            CameraModel::Equirect => {
-                // North (+y) in the centre column, east to its right, zenith at the top.
-                let azimuth = (u - 0.5) * 2.0 * PI;
-                let elevation = 0.5 * PI - v * PI;
-                Some(Scene::direction_from_elevation_azimuth(elevation, azimuth))
-            }
+            CameraModel::Equirect => Some(crate::lighting::equirect_direction(i, j, self.width, self.height)),
         }
     }
 }
@@ -322,21 +317,11 @@ pub struct SpectralRenderer<'a> {
 impl<'a> SpectralRenderer<'a> {
     /// `contexts[b]` is the scene at the wavelengths of `sampling.batches()[b]`.
     pub fn new(contexts: &'a [Context], sampling: &crate::spectrum::SpectralSampling) -> Result<Self, Error> {
-        let xyz = sampling.xyz_weights();
-        let batches = sampling.batches();
-        let mut renderers = Vec::new();
-        let mut weights = Vec::new();
-        for (ctx, batch) in contexts.iter().zip(&batches) {
-            renderers.push(Renderer::new(ctx, CameraRig::from_scene(&ctx.scene))?);
-            let mut w = [Spectrum::ZERO; 3];
-            for k in 0..3 {
-                if k == 0 || batch[k] != batch[k - 1] {
-                    w[k] = xyz[batch[k]];
-                }
-            }
-            weights.push(w);
-        }
-        Ok(Self { renderers, weights })
+        let renderers = contexts
+            .iter()
+            .map(|ctx| Renderer::new(ctx, CameraRig::from_scene(&ctx.scene)))
+            .collect::<Result<_, _>>()?;
+        Ok(Self { renderers, weights: sampling.batch_xyz_weights() })
     }
 
     pub fn path_name(&self) -> &'static str {

@@ -189,6 +189,21 @@ impl Context {
         )
     }
 
+    /// The share of `light` reaching `x` (scene frame) through every body and atmosphere on its
+    /// way: the transmittance LUT or march, refraction, a limb's penumbra (a fraction of the
+    /// light above every atmosphere, per channel).
+    pub fn light_at(&self, light: &LightSource, x: Position) -> Spectrum {
+        filter_light_through_atmospheres(
+            &self.scene.bodies,
+            self.tables_for_light(),
+            x,
+            light.direction_from(x),
+            light.angular_radius,
+            &light.limb_darkening,
+            None,
+        )
+    }
+
     /// Radiance arriving at `origin` from direction `-dir` (i.e. seen looking along `dir`).
     pub fn radiance(&self, origin: Position, dir: Direction) -> RaySample {
         let (hit, segments) = self.ray_path(origin, dir);

@@ -204,6 +204,24 @@ impl SpectralSampling {
     }
 
     /// Per-wavelength weights turning spectral radiance into XYZ in cd m⁻² (K_m x̄ Δλ, …).
+    /// For each of `batches()`, the XYZ weight of each of its three channels: 0 for the padding
+    /// that repeats the last wavelength, so every wavelength counts once.
+    pub fn batch_xyz_weights(&self) -> Vec<[Spectrum; 3]> {
+        let xyz = self.xyz_weights();
+        self.batches()
+            .iter()
+            .map(|batch| {
+                let mut w = [Spectrum::ZERO; 3];
+                for k in 0..3 {
+                    if k == 0 || batch[k] != batch[k - 1] {
+                        w[k] = xyz[batch[k]];
+                    }
+                }
+                w
+            })
+            .collect()
+    }
+
     pub fn xyz_weights(&self) -> Vec<Spectrum> {
         let t = tables();
         self.wavelengths_nm
