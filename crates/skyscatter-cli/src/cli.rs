@@ -18,6 +18,8 @@ pub enum Command {
     Render(RenderArgs),
     /// The sun's and the sky's light at the camera, for lighting a scene: one JSON object.
     Light(LightArgs),
+    /// Cube-map environment lighting in KTX2: the sky prefiltered for GGX, and its diffuse map.
+    Envmap(EnvmapArgs),
     /// Radiance along rays read from a CSV, per unit solar irradiance (sun disc excluded).
     Radiance(RadianceArgs),
     /// List the embedded presets, or print one as TOML.
@@ -197,6 +199,48 @@ pub struct LightArgs {
     /// the CPU).
     #[arg(long)]
     pub gpu: bool,
+}
+
+#[derive(Copy, Clone, ValueEnum)]
+pub enum UpArg {
+    /// +X east, +Y up, +Z north (Bevy, three.js, glTF: y-up engines).
+    Y,
+    /// +X east, +Y north, +Z up (the observer's own frame; z-up engines).
+    Z,
+}
+
+#[derive(Args)]
+pub struct EnvmapArgs {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    #[command(flatten)]
+    pub place: PlaceArgs,
+    /// The specular cube map (.ktx2): RGBA16F, mip m prefiltered for GGX roughness m/(mips − 1).
+    #[arg(short, long, default_value = "sky_specular.ktx2")]
+    pub output: PathBuf,
+    /// Also write the diffuse cube map (.ktx2): E/π, the radiance of a white Lambertian surface.
+    #[arg(long)]
+    pub diffuse: Option<PathBuf>,
+    /// Face size of the specular map's mip 0 in texels (a power of two, 8 to 2048).
+    #[arg(long, default_value_t = 256)]
+    pub size: u32,
+    /// Face size of the diffuse map in texels (a power of two, 1 to 256).
+    #[arg(long, default_value_t = 32)]
+    pub diffuse_size: u32,
+    /// Which cube axis is up.
+    #[arg(long, value_enum, default_value = "y")]
+    pub up: UpArg,
+    /// Wavelengths of the spectral integration over 360–830 nm (3 to 471).
+    #[arg(long, value_name = "N", default_value_t = 12)]
+    pub spectral: usize,
+    /// GGX directions per texel of each prefiltered mip (16 to 65536).
+    #[arg(long, default_value_t = skyscatter::environment_map::GGX_SAMPLES)]
+    pub samples: u32,
+    /// Print one JSON line describing the files.
+    #[arg(long)]
+    pub json: bool,
+    #[arg(long)]
+    pub quiet: bool,
 }
 
 #[derive(Args)]

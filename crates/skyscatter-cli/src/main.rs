@@ -2,6 +2,7 @@
 
 mod bench;
 mod cli;
+mod envmap;
 mod light;
 mod radiance;
 mod render;
@@ -41,6 +42,7 @@ fn main() -> ExitCode {
     let result = match args.command {
         cli::Command::Render(a) => render::run(a),
         cli::Command::Light(a) => light::run(a),
+        cli::Command::Envmap(a) => envmap::run(a),
         cli::Command::Radiance(a) => radiance::run(a),
         cli::Command::Presets(a) => cli::presets(a),
         cli::Command::Bench(a) => bench::run(a),

@@ -334,3 +334,76 @@ fn light_prints_the_schema_on_every_preset() {
     assert_rejected(&["light", "--resolution", "30"], &["--resolution", "30", "multiple of 4"]);
     assert_rejected(&["light", "--spectral", "1"], &["3 to 471"]);
 }
+
+/// `envmap` writes KTX2 files that Bevy's reader (the `ktx2` crate) loads: an RGBA16F cube with
+/// the full mip chain in the KTX/Vulkan face order, linear BT.709 in the data format descriptor,
+/// each level's bytes the size of six faces, finite non-negative radiance, alpha 1, and the up
+/// face brighter than the down face on a day with a dark ground. Bad flags are refused before
+/// anything is written.
+#[test]
+fn envmap_writes_cube_maps_a_ktx2_reader_loads() {
+    let dir = tempfile::tempdir().unwrap();
+    let (spec, diff) = (dir.path().join("sky_specular.ktx2"), dir.path().join("sky_diffuse.ktx2"));
+    let out = skyscatter(&[
+        "envmap",
+        "-o",
+        spec.to_str().unwrap(),
+        "--diffuse",
+        diff.to_str().unwrap(),
+        "--size",
+        "32",
+        "--diffuse-size",
+        "8",
+        "--spectral",
+        "6",
+        "--samples",
+        "64",
+        "--quiet",
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    for (path, size, levels) in [(&spec, 32u32, 6u32), (&diff, 8, 1)] {
+        let bytes = std::fs::read(path).unwrap();
+        let reader = ktx2::Reader::new(&bytes[..]).expect("a valid KTX2 file");
+        let h = reader.header();
+        assert_eq!(h.format, Some(ktx2::Format::R16G16B16A16_SFLOAT));
+        assert_eq!((h.pixel_width, h.pixel_height, h.pixel_depth), (size, size, 0));
+        assert_eq!((h.face_count, h.layer_count, h.level_count), (6, 0, levels));
+        assert_eq!(h.supercompression_scheme, None);
+        let dfd = reader.dfd_blocks().next().expect("a data format descriptor");
+        let basic = ktx2::DfdBlockBasic::parse(dfd.data).expect("a basic descriptor block");
+        assert_eq!(basic.header.color_model, Some(ktx2::ColorModel::RGBSDA));
+        assert_eq!(basic.header.color_primaries, Some(ktx2::ColorPrimaries::BT709));
+        assert_eq!(basic.header.transfer_function, Some(ktx2::TransferFunction::Linear));
+        assert_eq!(basic.sample_information().count(), 4);
+        let kv: Vec<(String, String)> = reader
+            .key_value_data()
+            .map(|(k, v)| (k.to_string(), String::from_utf8_lossy(v).trim_end_matches('\0').to_string()))
+            .collect();
+        assert!(kv.iter().any(|(k, v)| k == "KTXorientation" && v == "rd"), "{kv:?}");
+        assert!(kv.iter().any(|(k, v)| k == "skyscatter.frame" && v == "+X east, +Y up, +Z north"), "{kv:?}");
+        for (m, level) in reader.levels().enumerate() {
+            let s = (size >> m).max(1) as usize;
+            assert_eq!(level.data.len(), 6 * s * s * 8, "level {m}");
+            let texel = |face: usize, k: usize, c: usize| {
+                let at = ((face * s * s + k) * 4 + c) * 2;
+                half::f16::from_le_bytes([level.data[at], level.data[at + 1]]).to_f32()
+            };
+            for face in 0..6 {
+                for k in 0..s * s {
+                    for c in 0..3 {
+                        let v = texel(face, k, c);
+                        assert!(v.is_finite() && v >= 0.0, "level {m} face {face}: {v}");
+                    }
+                    assert_eq!(texel(face, k, 3), 1.0);
+                }
+            }
+            // +Y (face 2) is the sky overhead, −Y (face 3) the ground of albedo 0.1 below.
+            let mean = |face: usize| (0..s * s).map(|k| texel(face, k, 1) as f64).sum::<f64>() / (s * s) as f64;
+            assert!(mean(2) > mean(3), "level {m}: up {} down {}", mean(2), mean(3));
+        }
+    }
+    let o = spec.to_str().unwrap();
+    assert_rejected(&["envmap", "-o", o, "--size", "100"], &["--size", "100", "power of two"]);
+    assert_rejected(&["envmap", "-o", dir.path().join("x.png").to_str().unwrap()], &["--output", ".ktx2"]);
+    assert_rejected(&["envmap", "-o", o, "--samples", "0"], &["--samples", "0"]);
+}

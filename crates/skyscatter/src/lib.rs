@@ -8,6 +8,7 @@ pub mod atmosphere;
 pub mod bodies;
 pub mod compare;
 pub mod density;
+pub mod environment_map;
 pub mod error;
 pub mod geometry;
 pub mod lighting;

@@ -209,7 +209,117 @@ fn write_exr(
 
 /// Write text atomically (the JSON sidecar).
 pub fn write_text(path: &Path, text: &str) -> Result<(), Error> {
+    write_bytes(path, text.as_bytes())
+}
+
+/// Write a whole file atomically.
+pub fn write_bytes(path: &Path, bytes: &[u8]) -> Result<(), Error> {
     let file = AtomicFile::new(path)?;
-    std::fs::write(file.path(), text).map_err(|e| Error::Io { path: path.display().to_string(), source: e })?;
+    std::fs::write(file.path(), bytes).map_err(|e| Error::Io { path: path.display().to_string(), source: e })?;
     file.persist()
+}
+
+/// A cube map with its mip chain as a KTX 2.0 file (Khronos KTX File Format Specification 2.0):
+/// `VK_FORMAT_R16G16B16A16_SFLOAT`, six faces in +X, −X, +Y, −Y, +Z, −Z order, no
+/// supercompression, linear BT.709 primaries in the data format descriptor, orientation "rd"
+/// (rows top to bottom), alpha 1. `levels[0]` is the full-size level; each next halves it.
+///
+/// Written here because no maintained Rust crate writes KTX2 (the `ktx2` crate, which the tests
+/// read the file back with, only reads; libktx is C++ built with CMake).
+pub fn ktx2_cube_bytes(levels: &[crate::environment_map::Cube], key_values: &[(&str, &str)]) -> Vec<u8> {
+    const IDENTIFIER: [u8; 12] = [0xAB, 0x4B, 0x54, 0x58, 0x20, 0x32, 0x30, 0xBB, 0x0D, 0x0A, 0x1A, 0x0A];
+    const VK_FORMAT_R16G16B16A16_SFLOAT: u32 = 97;
+    const HEADER_BYTES: usize = 80;
+    const LEVEL_INDEX_BYTES: usize = 24;
+    // Level data is aligned to lcm(texel block size 8, 4).
+    const LEVEL_ALIGNMENT: usize = 8;
+    let u32le = |v: u32| v.to_le_bytes();
+
+    // Data format descriptor: one basic block, four 16-bit float samples R, G, B, A.
+    let mut dfd = Vec::new();
+    let block_size: u32 = 24 + 16 * 4;
+    dfd.extend(u32le(4 + block_size)); // dfdTotalSize
+    dfd.extend(u32le(0)); // vendorId 0 (Khronos) | descriptorType 0 (basic) << 17
+    dfd.extend(u32le(2 | (block_size << 16))); // versionNumber 2 | descriptorBlockSize
+                                               // colorModel RGBSDA (1), colorPrimaries BT709 (1), transferFunction LINEAR (1), flags 0.
+    dfd.extend([1, 1, 1, 0]);
+    dfd.extend([0, 0, 0, 0]); // texelBlockDimension 1×1×1×1, stored minus one
+    dfd.extend([8, 0, 0, 0, 0, 0, 0, 0]); // bytesPlane0 = 8
+    for (k, channel) in [0u8, 1, 2, 15].into_iter().enumerate() {
+        let bit_offset = 16 * k as u32;
+        // bitLength − 1 = 15; channel type with the FLOAT (0x80) and SIGNED (0x40) qualifiers.
+        dfd.extend(u32le(bit_offset | (15 << 16) | (u32::from(channel | 0x80 | 0x40) << 24)));
+        dfd.extend([0, 0, 0, 0]); // samplePosition
+        dfd.extend(u32le((-1.0f32).to_bits())); // sampleLower
+        dfd.extend(u32le(1.0f32.to_bits())); // sampleUpper
+    }
+
+    let mut kvd = Vec::new();
+    let mut entries: Vec<(&str, &str)> = vec![("KTXorientation", "rd")];
+    entries.extend_from_slice(key_values);
+    // The specification sorts keys by their bytes.
+    entries.sort_by(|a, b| a.0.as_bytes().cmp(b.0.as_bytes()));
+    for (key, value) in entries {
+        let length = key.len() + 1 + value.len() + 1;
+        kvd.extend(u32le(length as u32));
+        kvd.extend(key.as_bytes());
+        kvd.push(0);
+        kvd.extend(value.as_bytes());
+        kvd.push(0);
+        while kvd.len() % 4 != 0 {
+            kvd.push(0);
+        }
+    }
+
+    let level_bytes: Vec<Vec<u8>> = levels
+        .iter()
+        .map(|level| {
+            let mut bytes = Vec::with_capacity(6 * level.size * level.size * 8);
+            for face in &level.faces {
+                for texel in face {
+                    for v in [texel.x, texel.y, texel.z, 1.0] {
+                        bytes.extend(half::f16::from_f64(v).to_le_bytes());
+                    }
+                }
+            }
+            bytes
+        })
+        .collect();
+
+    let dfd_offset = HEADER_BYTES + LEVEL_INDEX_BYTES * levels.len();
+    let kvd_offset = dfd_offset + dfd.len();
+    let mut data_start = kvd_offset + kvd.len();
+    data_start = data_start.div_ceil(LEVEL_ALIGNMENT) * LEVEL_ALIGNMENT;
+    // Levels are stored smallest first; each offset aligned.
+    let mut offsets = vec![0usize; levels.len()];
+    let mut at = data_start;
+    for m in (0..levels.len()).rev() {
+        at = at.div_ceil(LEVEL_ALIGNMENT) * LEVEL_ALIGNMENT;
+        offsets[m] = at;
+        at += level_bytes[m].len();
+    }
+
+    let mut out = Vec::with_capacity(at);
+    out.extend(IDENTIFIER);
+    let size = levels.first().map_or(0, |l| l.size) as u32;
+    for v in [VK_FORMAT_R16G16B16A16_SFLOAT, 2, size, size, 0, 0, 6, levels.len() as u32, 0] {
+        out.extend(u32le(v));
+    }
+    for v in [dfd_offset, dfd.len(), kvd_offset, kvd.len()] {
+        out.extend(u32le(v as u32));
+    }
+    out.extend(0u64.to_le_bytes()); // sgdByteOffset
+    out.extend(0u64.to_le_bytes()); // sgdByteLength
+    for (offset, bytes) in offsets.iter().zip(&level_bytes) {
+        out.extend((*offset as u64).to_le_bytes());
+        out.extend((bytes.len() as u64).to_le_bytes());
+        out.extend((bytes.len() as u64).to_le_bytes());
+    }
+    out.extend(&dfd);
+    out.extend(&kvd);
+    for m in (0..levels.len()).rev() {
+        out.resize(offsets[m], 0);
+        out.extend(&level_bytes[m]);
+    }
+    out
 }

@@ -255,9 +255,11 @@ impl<'a> Renderer<'a> {
 
     /// Linear radiance (sun disc included unless turned off) of pixel (i, j).
     pub fn pixel(&self, i: u32, j: u32) -> Spectrum {
-        let Some(dir) = self.rig.ray(i, j) else {
-            return Spectrum::ZERO;
-        };
+        self.rig.ray(i, j).map_or(Spectrum::ZERO, |dir| self.radiance_toward(dir))
+    }
+
+    /// Linear radiance seen from the camera along `dir` (scene frame), as a pixel would show it.
+    pub fn radiance_toward(&self, dir: Direction) -> Spectrum {
         let s = match &self.sky_view {
             Some(sv) => sv.radiance(self.ctx, dir),
             None => self.ctx.radiance(self.rig.position, dir),
@@ -326,6 +328,16 @@ impl<'a> SpectralRenderer<'a> {
 
     pub fn path_name(&self) -> &'static str {
         self.renderers.first().map_or("march", |r| r.path_name())
+    }
+
+    /// Linear sRGB (cd m⁻²) seen from the camera along `dir`, as a pixel would show it.
+    pub fn radiance_toward(&self, dir: Direction) -> Spectrum {
+        let mut xyz = Spectrum::ZERO;
+        for (r, w) in self.renderers.iter().zip(&self.weights) {
+            let l = r.radiance_toward(dir);
+            xyz += w[0] * l.x + w[1] * l.y + w[2] * l.z;
+        }
+        crate::spectrum::srgb_from_xyz(xyz)
     }
 }
 
