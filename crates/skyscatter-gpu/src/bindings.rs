@@ -34,6 +34,18 @@ pub enum Resource {
     /// Bilinear, clamp-to-edge: the hardware filtering of the tables stored in a filterable
     /// format (`SKY_VIEW_LUT_FORMAT`).
     LinearSampler,
+    /// One step of `record_environment` (`uniforms::EnvironmentParams`).
+    EnvironmentParams,
+    /// The source cube of `record_environment` as six layers (every level, or the one read).
+    EnvironmentIn,
+    /// The source cube as a cube, trilinear through `CubeSampler`.
+    EnvironmentCube,
+    /// Trilinear (mipmaps linear), for reading the source cube between its levels.
+    CubeSampler,
+    /// A level of a cube being written (the source's, or the caller's specular cube).
+    EnvironmentOut,
+    /// The caller's nine spherical-harmonic coefficients (vec4 each, w unused).
+    ShOut,
 }
 
 /// The LUTs' texel format: half floats cannot hold the 1e-4 transmittances of long paths.
@@ -68,7 +80,17 @@ pub const ALL_RESOURCES: &[Resource] = &[
     Resource::RefractionLut,
     Resource::ToneMap,
     Resource::LinearSampler,
+    Resource::EnvironmentParams,
+    Resource::EnvironmentIn,
+    Resource::EnvironmentCube,
+    Resource::CubeSampler,
+    Resource::EnvironmentOut,
+    Resource::ShOut,
 ];
+
+/// The texel format of the environment cubes (the caller's and the source): what KTX2 files and
+/// engines take, filterable and storage-capable on every WebGPU device.
+pub const ENVIRONMENT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 
 /// WGSL's name of a storage texel format.
 pub fn wgsl_texel_format(format: wgpu::TextureFormat) -> &'static str {
@@ -109,6 +131,12 @@ impl Resource {
             Resource::RefractionLut => "refraction_lut",
             Resource::ToneMap => "tone_map",
             Resource::LinearSampler => "linear_sampler",
+            Resource::EnvironmentParams => "environment_params",
+            Resource::EnvironmentIn => "environment_in",
+            Resource::EnvironmentCube => "environment_cube",
+            Resource::CubeSampler => "cube_sampler",
+            Resource::EnvironmentOut => "environment_out",
+            Resource::ShOut => "sh_out",
         }
     }
 
@@ -140,7 +168,14 @@ impl Resource {
             Resource::RadianceOut => format!("<storage, read_write> {name}: array<vec4<f32>>"),
             Resource::DepthIn => format!(" {name}: texture_depth_2d"),
             Resource::ToneMap => format!("<uniform> {name}: ToneMap"),
-            Resource::LinearSampler => format!(" {name}: sampler"),
+            Resource::LinearSampler | Resource::CubeSampler => format!(" {name}: sampler"),
+            Resource::EnvironmentParams => format!("<uniform> {name}: EnvironmentParams"),
+            Resource::EnvironmentIn => format!(" {name}: texture_2d_array<f32>"),
+            Resource::EnvironmentCube => format!(" {name}: texture_cube<f32>"),
+            Resource::EnvironmentOut => {
+                format!(" {name}: texture_storage_2d_array<{}, write>", wgsl_texel_format(ENVIRONMENT_FORMAT))
+            }
+            Resource::ShOut => format!("<storage, read_write> {name}: array<vec4<f32>, 9>"),
         }
     }
 
@@ -175,7 +210,7 @@ impl Resource {
         };
         let buffer = |ty| BindingType::Buffer { ty, has_dynamic_offset: false, min_binding_size: None };
         let ty = match self {
-            Resource::Scene | Resource::ToneMap => buffer(BufferBindingType::Uniform),
+            Resource::Scene | Resource::ToneMap | Resource::EnvironmentParams => buffer(BufferBindingType::Uniform),
             Resource::TransmittanceLut | Resource::MultipleScatteringLut | Resource::RefractionLut => {
                 texture(TextureViewDimension::D2Array)
             }
@@ -203,7 +238,19 @@ impl Resource {
                 view_dimension: TextureViewDimension::D2,
                 multisampled: false,
             },
-            Resource::LinearSampler => BindingType::Sampler(SamplerBindingType::Filtering),
+            Resource::LinearSampler | Resource::CubeSampler => BindingType::Sampler(SamplerBindingType::Filtering),
+            Resource::EnvironmentIn => BindingType::Texture {
+                sample_type: TextureSampleType::Float { filterable: true },
+                view_dimension: TextureViewDimension::D2Array,
+                multisampled: false,
+            },
+            Resource::EnvironmentCube => BindingType::Texture {
+                sample_type: TextureSampleType::Float { filterable: true },
+                view_dimension: TextureViewDimension::Cube,
+                multisampled: false,
+            },
+            Resource::EnvironmentOut => storage_texture(ENVIRONMENT_FORMAT, TextureViewDimension::D2Array),
+            Resource::ShOut => buffer(BufferBindingType::Storage { read_only: false }),
         };
         wgpu::BindGroupLayoutEntry { binding: self.binding(), visibility, ty, count: None }
     }

@@ -119,11 +119,23 @@ pub fn read_buffer(gpu: &Gpu, buffer: &wgpu::Buffer) -> Vec<u8> {
 /// Copy a texture of `texel_bytes` per texel to the host: `height` rows of `width` texels each,
 /// unpadded.
 fn read_texels(gpu: &Gpu, texture: &wgpu::Texture, width: u32, height: u32, texel_bytes: u32) -> Vec<u8> {
+    read_level(gpu, texture, 0, 1, (width, height), texel_bytes)
+}
+
+/// Level `mip` of `layers` layers of `size` texels, unpadded, layer after layer.
+fn read_level(
+    gpu: &Gpu,
+    texture: &wgpu::Texture,
+    mip: u32,
+    layers: u32,
+    (width, height): (u32, u32),
+    texel_bytes: u32,
+) -> Vec<u8> {
     let row = width * texel_bytes;
     let padded = row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
     let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("readback"),
-        size: padded as u64 * height as u64,
+        size: padded as u64 * height as u64 * layers as u64,
         usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
         mapped_at_creation: false,
     });
@@ -131,7 +143,7 @@ fn read_texels(gpu: &Gpu, texture: &wgpu::Texture, width: u32, height: u32, texe
     encoder.copy_texture_to_buffer(
         wgpu::TexelCopyTextureInfo {
             texture,
-            mip_level: 0,
+            mip_level: mip,
             origin: wgpu::Origin3d::ZERO,
             aspect: wgpu::TextureAspect::All,
         },
@@ -143,11 +155,71 @@ fn read_texels(gpu: &Gpu, texture: &wgpu::Texture, width: u32, height: u32, texe
                 rows_per_image: Some(height),
             },
         },
-        wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
+        wgpu::Extent3d { width, height, depth_or_array_layers: layers },
     );
     gpu.queue.submit([encoder.finish()]);
     let bytes = read_buffer(gpu, &buffer);
-    (0..height as usize).flat_map(|j| bytes[j * padded as usize..j * padded as usize + row as usize].to_vec()).collect()
+    (0..(height * layers) as usize)
+        .flat_map(|j| bytes[j * padded as usize..j * padded as usize + row as usize].to_vec())
+        .collect()
+}
+
+/// A cube for `SkyRenderer::record_environment` with copy-out: `size`² faces, `mips` levels.
+pub fn environment_cube(device: &wgpu::Device, size: u32, mips: u32) -> wgpu::Texture {
+    use wgpu::TextureUsages as U;
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("environment cube"),
+        size: wgpu::Extent3d { width: size, height: size, depth_or_array_layers: 6 },
+        mip_level_count: mips,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: crate::bindings::ENVIRONMENT_FORMAT,
+        usage: U::STORAGE_BINDING | U::TEXTURE_BINDING | U::COPY_SRC,
+        view_formats: &[],
+    })
+}
+
+/// The nine SH coefficients' buffer for `record_environment`, with copy-out.
+pub fn environment_sh_buffer(device: &wgpu::Device) -> wgpu::Buffer {
+    device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("environment SH"),
+        size: 144,
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+        mapped_at_creation: false,
+    })
+}
+
+/// Every level of an environment cube as the core's `Cube`s (finest first).
+pub fn read_environment_cube(gpu: &Gpu, texture: &wgpu::Texture) -> Vec<skyscatter::environment_map::Cube> {
+    (0..texture.mip_level_count())
+        .map(|mip| {
+            let n = (texture.width() >> mip).max(1);
+            let bytes = read_level(gpu, texture, mip, 6, (n, n), 8);
+            let halves: Vec<f32> =
+                bytes.chunks_exact(2).map(|b| half::f16::from_le_bytes([b[0], b[1]]).to_f32()).collect();
+            let texels: Vec<DVec3> =
+                halves.chunks_exact(4).map(|p| DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64)).collect();
+            let face = (n * n) as usize;
+            skyscatter::environment_map::Cube {
+                size: n as usize,
+                faces: std::array::from_fn(|f| texels[f * face..(f + 1) * face].to_vec()),
+            }
+        })
+        .collect()
+}
+
+/// A buffer copied to the host (any usage with COPY_SRC).
+pub fn copy_buffer_to_host(gpu: &Gpu, buffer: &wgpu::Buffer) -> Vec<u8> {
+    let staging = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("readback"),
+        size: buffer.size(),
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let mut encoder = gpu.device.create_command_encoder(&Default::default());
+    encoder.copy_buffer_to_buffer(buffer, 0, &staging, 0, buffer.size());
+    gpu.queue.submit([encoder.finish()]);
+    read_buffer(gpu, &staging)
 }
 
 /// Copy an Rgba32Float texture to the host as RGB rows.

@@ -291,7 +291,13 @@ pub struct SkyRenderer {
     /// the suns and the bodies, not on where the camera looks, so `record_view` skips it while
     /// only the view direction (or nothing) changed since it was built.
     sky_view_current: std::sync::atomic::AtomicBool,
+    /// `record_environment`'s source cube, made for the last target size.
+    environment: Option<environment::EnvironmentSource>,
 }
+
+#[path = "environment.rs"]
+mod environment;
+pub use environment::{EnvironmentStep, EnvironmentTarget};
 
 impl SkyRenderer {
     /// Compile every pass for pictures in `output_format` (`Rgba16Float` or `Rgba32Float`,
@@ -414,6 +420,7 @@ impl SkyRenderer {
             specialise: true,
             frame: None,
             sky_view_current: std::sync::atomic::AtomicBool::new(false),
+            environment: None,
         };
         for pass in Pass::ATMOSPHERE_TABLES.into_iter().chain([Pass::SkyViewLut, Pass::AerialPerspectiveLut]) {
             let group = renderer.bind_group(pass, &[]);
@@ -429,7 +436,8 @@ impl SkyRenderer {
         match pass {
             _ if Pass::ATMOSPHERE_TABLES.contains(&pass) => SceneShape::GENERAL,
             Pass::ApplyAerialPerspective => SceneShape::GENERAL,
-            Pass::SkyViewLut | Pass::RadianceRays => shape.any_camera(),
+            Pass::EnvironmentDownsample | Pass::EnvironmentPrefilter | Pass::EnvironmentSh => SceneShape::GENERAL,
+            Pass::SkyViewLut | Pass::RadianceRays | Pass::EnvironmentSkyMarch => shape.any_camera(),
             _ => shape,
         }
     }
@@ -734,6 +742,11 @@ impl SkyRenderer {
             Pass::RenderSkyView | Pass::RenderMarch => (w.div_ceil(g), h.div_ceil(g), 1),
             Pass::RadianceRays => (frame.uniforms.ray_count.div_ceil(WORKGROUP_SIZE_1D), 1, 1),
             Pass::ApplyAerialPerspective => unreachable!("sized by the caller's buffers"),
+            Pass::EnvironmentSky
+            | Pass::EnvironmentSkyMarch
+            | Pass::EnvironmentDownsample
+            | Pass::EnvironmentPrefilter
+            | Pass::EnvironmentSh => unreachable!("sized by record_environment"),
         }
     }
 

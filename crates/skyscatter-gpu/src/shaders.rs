@@ -59,6 +59,8 @@ pub const MODULES: &[Module] = &[
     module!("sky_view", ["lut", "transmittance_table", "refraction"], [Scene, SkyViewLut, LinearSampler]),
     module!("tone_map", [], []),
     module!("full_screen", [], []),
+    module!("spherical_harmonics", [], []),
+    module!("environment_map", ["geometry"], []),
     // Passes.
     module!("transmittance_lut", ["transmittance", "lut"], [Scene]),
     module!("ground_irradiance", ["multiple_scattering"], [Scene]),
@@ -69,6 +71,15 @@ pub const MODULES: &[Module] = &[
     module!("render_march", ["scattering", "camera"], [Scene]),
     module!("radiance_rays", ["scattering"], [Scene, Rays]),
     module!("apply_aerial_perspective", ["camera"], [Scene, AerialInscattering, AerialTransmittance, ColorIn, DepthIn]),
+    module!("environment_sky", ["sky_view", "environment_map"], [EnvironmentParams]),
+    module!("environment_sky_march", ["scattering", "environment_map"], [Scene, EnvironmentParams]),
+    module!("environment_downsample", [], [EnvironmentParams, EnvironmentIn]),
+    module!(
+        "environment_prefilter",
+        ["environment_map"],
+        [EnvironmentParams, EnvironmentIn, EnvironmentCube, CubeSampler]
+    ),
+    module!("environment_sh", ["environment_map", "spherical_harmonics"], [EnvironmentParams, EnvironmentIn]),
     // Render passes.
     module!("display_sky_view", ["sky_view", "camera", "tone_map", "full_screen"], [Scene, ToneMap]),
 ];
@@ -132,6 +143,11 @@ pub enum Pass {
     RenderMarch,
     RadianceRays,
     ApplyAerialPerspective,
+    EnvironmentSky,
+    EnvironmentSkyMarch,
+    EnvironmentDownsample,
+    EnvironmentPrefilter,
+    EnvironmentSh,
 }
 
 impl Pass {
@@ -145,7 +161,16 @@ impl Pass {
         Pass::MultipleScatteringLut,
     ];
 
-    pub const ALL: [Pass; 10] = [
+    /// The passes of `record_environment`.
+    pub const ENVIRONMENT: [Pass; 5] = [
+        Pass::EnvironmentSky,
+        Pass::EnvironmentSkyMarch,
+        Pass::EnvironmentDownsample,
+        Pass::EnvironmentPrefilter,
+        Pass::EnvironmentSh,
+    ];
+
+    pub const ALL: [Pass; 15] = [
         Pass::TransmittanceLut,
         Pass::MultipleScatteringLutBlackGround,
         Pass::GroundIrradianceMultiple,
@@ -156,6 +181,11 @@ impl Pass {
         Pass::RenderMarch,
         Pass::RadianceRays,
         Pass::ApplyAerialPerspective,
+        Pass::EnvironmentSky,
+        Pass::EnvironmentSkyMarch,
+        Pass::EnvironmentDownsample,
+        Pass::EnvironmentPrefilter,
+        Pass::EnvironmentSh,
     ];
 
     pub fn module(self) -> &'static str {
@@ -169,6 +199,11 @@ impl Pass {
             Pass::RenderMarch => "render_march",
             Pass::RadianceRays => "radiance_rays",
             Pass::ApplyAerialPerspective => "apply_aerial_perspective",
+            Pass::EnvironmentSky => "environment_sky",
+            Pass::EnvironmentSkyMarch => "environment_sky_march",
+            Pass::EnvironmentDownsample => "environment_downsample",
+            Pass::EnvironmentPrefilter => "environment_prefilter",
+            Pass::EnvironmentSh => "environment_sh",
         }
     }
 
@@ -184,6 +219,11 @@ impl Pass {
             Pass::RenderMarch => "render_march",
             Pass::RadianceRays => "radiance_rays",
             Pass::ApplyAerialPerspective => "apply_aerial_perspective",
+            Pass::EnvironmentSky => "build_environment_sky",
+            Pass::EnvironmentSkyMarch => "build_environment_sky_march",
+            Pass::EnvironmentDownsample => "build_environment_downsample",
+            Pass::EnvironmentPrefilter => "build_environment_prefilter",
+            Pass::EnvironmentSh => "build_environment_sh",
         }
     }
 
@@ -205,6 +245,11 @@ impl Pass {
             Pass::RenderSkyView | Pass::RenderMarch => &[Resource::Output],
             Pass::RadianceRays => &[Resource::RadianceOut],
             Pass::ApplyAerialPerspective => &[Resource::ColorOut],
+            Pass::EnvironmentSky => &[Resource::EnvironmentOut],
+            Pass::EnvironmentSkyMarch => &[Resource::EnvironmentOut],
+            Pass::EnvironmentDownsample => &[Resource::EnvironmentOut],
+            Pass::EnvironmentPrefilter => &[Resource::EnvironmentOut],
+            Pass::EnvironmentSh => &[Resource::ShOut],
         }
     }
 
@@ -230,6 +275,11 @@ impl Pass {
             Pass::RenderMarch => "render by ray march",
             Pass::RadianceRays => "radiance of rays",
             Pass::ApplyAerialPerspective => "apply aerial perspective",
+            Pass::EnvironmentSky => "environment: sky from the sky-view LUT",
+            Pass::EnvironmentSkyMarch => "environment: sky by ray march",
+            Pass::EnvironmentDownsample => "environment: downsample",
+            Pass::EnvironmentPrefilter => "environment: GGX prefilter",
+            Pass::EnvironmentSh => "environment: spherical harmonics",
         }
     }
 }

@@ -407,6 +407,24 @@ impl From<&skyscatter::render::ToneMap> for ToneMap {
     }
 }
 
+/// `EnvironmentParams` of `types.wgsl`: one step of `SkyRenderer::record_environment`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable, PartialEq)]
+pub struct EnvironmentParams {
+    pub size: u32,
+    pub source_size: u32,
+    pub source_levels: u32,
+    pub samples: u32,
+    pub alpha: f32,
+    pub up_z: u32,
+    pub face: u32,
+    pub broad_alpha: f32,
+    pub broad_level: u32,
+    pub _pad0: u32,
+    pub _pad1: u32,
+    pub _pad2: u32,
+}
+
 /// (size, [(member, offset)]) of a `#[repr(C)]` struct, for the layout test.
 macro_rules! host_layout {
     ($t:ident: $($f:ident),* $(,)?) => {
@@ -432,6 +450,20 @@ pub fn host_layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> 
         host_layout!(SkyViewFrame: up, sun_horizontal, sun_side, disc),
         host_layout!(DepthProjection: near, far, reversed, aerial_perspective_distance),
         host_layout!(ToneMap: white_point, exposure),
+        host_layout!(
+            EnvironmentParams: size,
+            source_size,
+            source_levels,
+            samples,
+            alpha,
+            up_z,
+            face,
+            broad_alpha,
+            broad_level,
+            _pad0,
+            _pad1,
+            _pad2
+        ),
         host_layout!(
             SceneUniforms: camera,
             sky_view,

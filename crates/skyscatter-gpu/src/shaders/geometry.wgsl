@@ -99,3 +99,15 @@ fn disc_overlap_fraction(a1: Angle, a2: Angle, theta: Angle) -> Number {
     let area = a1 * a1 * (c1 - sin(c1) * cos(c1)) + a2 * a2 * (c2 - sin(c2) * cos(c2));
     return clamp(area / (PI * a1 * a1), 0.0, 1.0);
 }
+
+/// Two unit vectors completing `n` to an orthonormal frame (`orthonormal_basis`; Duff et al.
+/// 2017, branchless but for the sign).
+fn orthonormal_basis(n: Direction) -> array<Direction, 2> {
+    let sign = select(-1.0, 1.0, n.z >= 0.0);
+    let a = -1.0 / (sign + n.z);
+    let b = n.x * n.y * a;
+    return array<Direction, 2>(
+        Direction(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x),
+        Direction(b, sign + n.y * n.y * a, -n.y),
+    );
+}

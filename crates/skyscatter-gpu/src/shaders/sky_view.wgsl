@@ -16,6 +16,23 @@ fn sample_sky_view(uv: vec2<f32>, row0: u32, row1: u32) -> Spectrum {
 /// radiance, as the per-pixel pass draws it (no transmittance returned: the table reads are
 /// what a pixel costs).
 fn sky_view_radiance(dir: Direction) -> Spectrum {
+    var l = sky_view_table_radiance(dir);
+    let up = scene.sky_view.up.xyz;
+    let r = scene.sky_view.up.w;
+    let mu = dot(dir, up);
+    // Only near the disc: a branch every lane of a SIMD group skips costs nothing, and away
+    // from the sun all do (the transmittance and the disc are two thirds of a pixel's cost).
+    let to_disc = dir - scene.sky_view.disc.centre.xyz;
+    if (!ray_intersects_ground(scene.bodies[0].atmosphere.bottom_radius, r, mu) && scene.sun_disc != 0u
+        && dot(to_disc, to_disc) < scene.sky_view.disc.centre_radiance.w) {
+        l += transmittance_to_top(0u, r, mu) * sky_view_disc_radiance(dir);
+    }
+    return l;
+}
+
+/// The table alone (in-scattering, and the ground through the air in front of it): the sky's
+/// radiance without the light discs, for the environment maps.
+fn sky_view_table_radiance(dir: Direction) -> Spectrum {
     let up = scene.sky_view.up.xyz;
     let r = scene.sky_view.up.w;
     let rb = scene.bodies[0].atmosphere.bottom_radius;
@@ -34,12 +51,5 @@ fn sky_view_radiance(dir: Direction) -> Spectrum {
     if (ground) {
         rows = vec2<u32>(half, size.y - 1u);
     }
-    var l = sample_sky_view(uv, rows.x, rows.y);
-    // Only near the disc: a branch every lane of a SIMD group skips costs nothing, and away
-    // from the sun all do (the transmittance and the disc are two thirds of a pixel's cost).
-    let to_disc = dir - scene.sky_view.disc.centre.xyz;
-    if (!ground && scene.sun_disc != 0u && dot(to_disc, to_disc) < scene.sky_view.disc.centre_radiance.w) {
-        l += transmittance_to_top(0u, r, mu) * sky_view_disc_radiance(dir);
-    }
-    return l;
+    return sample_sky_view(uv, rows.x, rows.y);
 }

@@ -182,3 +182,26 @@ struct Ray {
     origin: vec4<f32>,
     direction: vec4<f32>,
 }
+
+/// One step of `SkyRenderer::record_environment` (`uniforms::EnvironmentParams`).
+struct EnvironmentParams {
+    /// Face size in texels of the level written.
+    size: u32,
+    /// Face size of the source cube's level 0, and its number of levels.
+    source_size: u32,
+    source_levels: u32,
+    /// GGX directions per texel.
+    samples: u32,
+    /// GGX α = r² of the level written (0: a copy of the source).
+    alpha: f32,
+    /// 1: cube coordinates (east, north, up); 0: (east, up, north).
+    up_z: u32,
+    /// The first face written (the dispatch's z adds to it).
+    face: u32,
+    /// α from which a level is the convolution summed over the source level `broad_level`.
+    broad_alpha: f32,
+    broad_level: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
+}
