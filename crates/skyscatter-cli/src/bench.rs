@@ -96,7 +96,9 @@ pub fn run(a: BenchArgs) -> Result<(), Error> {
 /// scaled); then the LUT path's frames with its tables kept: the compute and the render
 /// variant of the per-pixel pass, and the frame of a moving sun.
 fn run_gpu(a: &BenchArgs) -> Result<(), Error> {
-    use skyscatter_gpu::bench::{bench_scene, time_frames, time_view_frames, PathTimings, SUN_STEP_DEG};
+    use skyscatter_gpu::bench::{
+        bench_scene, time_environment, time_frames, time_view_frames, PathTimings, SUN_STEP_DEG,
+    };
     use skyscatter_gpu::Path;
     let (width, height) = (a.width, a.height);
     let gpu = skyscatter_gpu::Gpu::new()?;
@@ -106,6 +108,10 @@ fn run_gpu(a: &BenchArgs) -> Result<(), Error> {
     let lut_scene = bench_scene(Path::Lut, width, height)?;
     let lut = time_frames(&gpu, &mut renderer, &lut_scene, lut_frames, true)?;
     let view = time_view_frames(&gpu, &mut renderer, &lut_scene, lut_frames)?;
+    // The environment (record_environment) at 256² faces, the envmap default, against the sky
+    // frame with its tables kept (the render pass): what lighting costs per sky update.
+    let env_frames = (a.frames / 10).max(1);
+    let env = time_environment(&gpu, &mut renderer, &lut_scene, 256, env_frames)?;
     // The march is per pixel: timed on a quarter of each side (a sixteenth of the pixels, at
     // least 1×1) and scaled by the pixel count, so that a software rasteriser's minute-long frame
     // does not dominate the run. Its tables do not grow with the picture, so the scaled figure
@@ -137,6 +143,18 @@ fn run_gpu(a: &BenchArgs) -> Result<(), Error> {
             "lut_sun_moving_display_ms": view.sun_moving_display_ms,
             "lut_sun_step_deg": SUN_STEP_DEG,
             "lut_view_timing": "host clock around a blocking submit, median; tables built once before",
+            "environment": {
+                "size": env.size,
+                "mips": skyscatter::environment_map::mip_count(env.size as usize),
+                "steps": env.steps.len(),
+                "frames": env_frames,
+                "full_update_ms": env.full_update_ms,
+                "largest_step_ms": env.largest_step_ms(),
+                "largest_step": env.largest_step().map(|s| format!("{:?}", s.0)),
+                "full_update_over_sky_frame": env.full_update_ms / view.display_ms,
+                "largest_step_over_sky_frame": env.largest_step_ms() / view.display_ms,
+                "timing": "host clock around a blocking submit, median; the sky frame is lut_view_display_ms",
+            },
         });
         if let Some(march) = &march {
             out["raymarch_frames"] = serde_json::json!(march_frames);
@@ -182,6 +200,27 @@ fn run_gpu(a: &BenchArgs) -> Result<(), Error> {
         println!("    {:<30} {:>10.3} ms", "per-pixel compute pass", view.compute_ms);
         println!("    {:<30} {:>10.3} ms", "per-pixel render pass (8-bit)", view.display_ms);
         println!("    {:<30} {:>10.3} ms", format!("sun +{SUN_STEP_DEG}° per frame"), view.sun_moving_display_ms);
+        println!(
+            "  environment, {0}² × 6 with {1} mips and SH ({env_frames} frames, host clock)",
+            env.size,
+            skyscatter::environment_map::mip_count(env.size as usize)
+        );
+        println!(
+            "    {:<30} {:>10.3} ms   {:.2}× the sky frame",
+            "full update",
+            env.full_update_ms,
+            env.full_update_ms / view.display_ms
+        );
+        println!(
+            "    {:<30} {:>10.3} ms   {:.2}× the sky frame ({} steps; the largest: {:?})",
+            "largest time slice (one step)",
+            env.largest_step_ms(),
+            env.largest_step_ms() / view.display_ms,
+            env.steps.len(),
+            env.largest_step().map(|s| s.0)
+        );
+        let sum: f64 = env.steps.iter().map(|s| s.1).sum();
+        println!("    {:<30} {:>10.3} ms", "all steps, one per submit", sum);
         if let Some(march) = &march {
             print(march, march_frames);
             println!(

@@ -219,3 +219,63 @@ pub fn time_view_frames(
     }
     Ok(ViewTimings { compute_ms, display_ms, sun_moving_display_ms })
 }
+
+/// `record_environment` timed: a full update of a `size`² cube with its mip chain and the SH,
+/// and each step alone (host clock around a blocking submit, medians). units: ms.
+#[derive(Clone, Debug)]
+pub struct EnvironmentTimings {
+    pub size: u32,
+    pub full_update_ms: f64,
+    /// Each step of `EnvironmentStep::schedule`, alone.
+    pub steps: Vec<(crate::renderer::EnvironmentStep, f64)>,
+}
+
+impl EnvironmentTimings {
+    /// The costliest step: the most a one-step-per-frame time slice adds to a frame.
+    pub fn largest_step_ms(&self) -> f64 {
+        self.largest_step().map_or(0.0, |s| s.1)
+    }
+
+    pub fn largest_step(&self) -> Option<(crate::renderer::EnvironmentStep, f64)> {
+        self.steps.iter().copied().max_by(|a, b| a.1.total_cmp(&b.1))
+    }
+}
+
+/// Time the environment of `scene` (its tables built first) at `size`² faces over `frames`
+/// frames after one warm-up.
+pub fn time_environment(
+    gpu: &Gpu,
+    renderer: &mut SkyRenderer,
+    scene: &Scene,
+    size: u32,
+    frames: usize,
+) -> Result<EnvironmentTimings, Error> {
+    use crate::renderer::{EnvironmentStep, EnvironmentTarget};
+    renderer.update(scene)?;
+    let (w, h) = renderer.size().expect("prepared");
+    let storage = output_texture(&gpu.device, w, h);
+    let storage_view = storage.create_view(&Default::default());
+    let mut encoder = gpu.device.create_command_encoder(&Default::default());
+    renderer.record(&mut encoder, &storage_view);
+    blocking_submit_ms(gpu, encoder);
+    let mips = skyscatter::environment_map::mip_count(size as usize) as u32;
+    let cube = crate::headless::environment_cube(&gpu.device, size, mips);
+    let sh = crate::headless::environment_sh_buffer(&gpu.device);
+    let target = EnvironmentTarget { cube: &cube, sh: &sh, up: skyscatter::environment_map::CubeUp::Y };
+    let schedule = EnvironmentStep::schedule(&cube);
+    let mut time = |steps: &[EnvironmentStep]| -> Result<f64, Error> {
+        let mut times = Vec::new();
+        for frame in 0..frames + 1 {
+            let mut encoder = gpu.device.create_command_encoder(&Default::default());
+            renderer.record_environment(&mut encoder, &target, steps)?;
+            let ms = blocking_submit_ms(gpu, encoder);
+            if frame > 0 {
+                times.push(ms);
+            }
+        }
+        Ok(median(times))
+    };
+    let full_update_ms = time(&schedule)?;
+    let steps = schedule.iter().map(|&s| Ok((s, time(&[s])?))).collect::<Result<Vec<_>, Error>>()?;
+    Ok(EnvironmentTimings { size, full_update_ms, steps })
+}

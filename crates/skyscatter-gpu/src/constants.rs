@@ -29,6 +29,9 @@ pub const MAX_LIGHTS: usize = 2;
 pub const WORKGROUP_SIZE_2D: u32 = 8;
 /// Workgroup size of the 1-D passes (ray queries).
 pub const WORKGROUP_SIZE_1D: u32 = 64;
+/// Rows of a face per prefilter step of `record_environment`: a band bounds the largest step
+/// (mip 1 of a 256² cube is 128 rows of 1,024 GGX reads a texel) to what a frame can spare.
+pub const PREFILTER_BAND_ROWS: u32 = 32;
 
 /// Aerial-perspective froxels: N × N × N over the camera's image and depth (Hillaire 2020: 32³).
 pub const AERIAL_PERSPECTIVE_SIZE: u32 = 32;
@@ -95,6 +98,7 @@ pub fn shared_constants() -> Vec<(&'static str, WgslValue)> {
         ("MAX_LIGHTS", u(MAX_LIGHTS)),
         ("WORKGROUP_SIZE_2D", U32(WORKGROUP_SIZE_2D)),
         ("WORKGROUP_SIZE_1D", U32(WORKGROUP_SIZE_1D)),
+        ("PREFILTER_BAND_ROWS", U32(PREFILTER_BAND_ROWS)),
         ("AERIAL_PERSPECTIVE_SIZE", U32(AERIAL_PERSPECTIVE_SIZE)),
         ("AERIAL_PERSPECTIVE_STEPS_PER_SLICE", U32(AERIAL_PERSPECTIVE_STEPS_PER_SLICE)),
         ("REFRACTION_LUT_WIDTH", u(REFRACTION_LUT_WIDTH)),

@@ -11,7 +11,7 @@
 
 use super::{Path, SkyRenderer};
 use crate::bindings::{Resource, ENVIRONMENT_FORMAT};
-use crate::constants::WORKGROUP_SIZE_2D;
+use crate::constants::{PREFILTER_BAND_ROWS, WORKGROUP_SIZE_2D};
 use crate::shaders::Pass;
 use crate::uniforms::EnvironmentParams;
 use skyscatter::environment_map::{
@@ -42,8 +42,8 @@ pub enum EnvironmentStep {
     Downsample { level: u32 },
     /// The nine coefficients, from the source's 32² level.
     Sh,
-    /// One face of the caller's mip.
-    Prefilter { mip: u32, face: u32 },
+    /// Rows [row, row + PREFILTER_BAND_ROWS) of one face of the caller's mip.
+    Prefilter { mip: u32, face: u32, row: u32 },
 }
 
 impl EnvironmentStep {
@@ -54,7 +54,14 @@ impl EnvironmentStep {
         steps.extend((1..mip_count(size as usize) as u32).map(|level| EnvironmentStep::Downsample { level }));
         steps.push(EnvironmentStep::Sh);
         for mip in 0..target.mip_level_count() {
-            steps.extend((0..6).map(|face| EnvironmentStep::Prefilter { mip, face }));
+            let rows = (size >> mip).max(1);
+            for face in 0..6 {
+                steps.extend((0..rows).step_by(PREFILTER_BAND_ROWS as usize).map(|row| EnvironmentStep::Prefilter {
+                    mip,
+                    face,
+                    row,
+                }));
+            }
         }
         steps
     }
@@ -193,9 +200,10 @@ impl SkyRenderer {
                     (Pass::EnvironmentDownsample, EnvironmentParams { size: (size >> level).max(1), ..base }, 6)
                 }
                 EnvironmentStep::Sh => (Pass::EnvironmentSh, base, 1),
-                EnvironmentStep::Prefilter { mip, face } => {
+                EnvironmentStep::Prefilter { mip, face, row } => {
                     let r = mip_roughness(mip as usize, mips as usize);
-                    let params = EnvironmentParams { size: (size >> mip).max(1), face, alpha: (r * r) as f32, ..base };
+                    let params =
+                        EnvironmentParams { size: (size >> mip).max(1), face, alpha: (r * r) as f32, row, ..base };
                     (Pass::EnvironmentPrefilter, params, 1)
                 }
             };
@@ -237,6 +245,9 @@ impl SkyRenderer {
             let group = self.bind_group(pass, &external);
             let workgroups = match step {
                 EnvironmentStep::Sh => (1, 1, 1),
+                EnvironmentStep::Prefilter { .. } => {
+                    (params.size.div_ceil(g), params.size.min(PREFILTER_BAND_ROWS).div_ceil(g), 1)
+                }
                 _ => (params.size.div_ceil(g), params.size.div_ceil(g), groups_z),
             };
             self.dispatch_shapes(encoder, pass, &group, &[(shape, workgroups)], None);

@@ -420,7 +420,8 @@ pub struct EnvironmentParams {
     pub face: u32,
     pub broad_alpha: f32,
     pub broad_level: u32,
-    pub _pad0: u32,
+    /// The first row written (prefilter steps write a band of rows).
+    pub row: u32,
     pub _pad1: u32,
     pub _pad2: u32,
 }
@@ -460,7 +461,7 @@ pub fn host_layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> 
             face,
             broad_alpha,
             broad_level,
-            _pad0,
+            row,
             _pad1,
             _pad2
         ),

@@ -95,3 +95,30 @@ fn the_environment_by_ray_march_matches_the_cpu() {
     // and the CPU's per-face ones spread the arc differently in the coarse levels.
     check("earth-orbit", &presets::scene("earth-orbit").unwrap(), 16, CubeUp::Y, 1, (0.02, 0.25));
 }
+
+/// Time slicing: the schedule recorded a few steps per submission gives the same cube, bit for
+/// bit, as all of it in one.
+#[test]
+fn a_time_sliced_update_equals_a_whole_one() {
+    let Some(h) = common::harness("a_time_sliced_update_equals_a_whole_one") else { return };
+    let mut scene = presets::scene("earth").unwrap();
+    scene.suns[0].elevation_deg = 20.0;
+    (scene.camera.width, scene.camera.height) = (16, 8);
+    let mut renderer = h.renderer.lock().unwrap_or_else(|e| e.into_inner());
+    render_image(&h.gpu, &mut renderer, &scene).unwrap();
+    let run = |renderer: &mut skyscatter_gpu::SkyRenderer, chunk: usize| {
+        let cube = environment_cube(&h.gpu.device, 64, 7);
+        let sh = environment_sh_buffer(&h.gpu.device);
+        let target = EnvironmentTarget { cube: &cube, sh: &sh, up: CubeUp::Y };
+        let schedule = EnvironmentStep::schedule(&cube);
+        for steps in schedule.chunks(chunk) {
+            let mut encoder = h.gpu.device.create_command_encoder(&Default::default());
+            renderer.record_environment(&mut encoder, &target, steps).unwrap();
+            h.gpu.queue.submit([encoder.finish()]);
+        }
+        (read_environment_cube(&h.gpu, &cube), copy_buffer_to_host(&h.gpu, &sh))
+    };
+    let whole = run(&mut renderer, usize::MAX);
+    let sliced = run(&mut renderer, 3);
+    assert!(whole.0 == sliced.0 && whole.1 == sliced.1, "a sliced update differs from a whole one");
+}

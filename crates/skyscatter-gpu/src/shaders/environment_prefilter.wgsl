@@ -6,11 +6,12 @@
 @compute @workgroup_size(WORKGROUP_SIZE_2D, WORKGROUP_SIZE_2D, 1)
 fn build_environment_prefilter(@builtin(global_invocation_id) id: vec3<u32>) {
     let p = environment_params;
-    if (id.x >= p.size || id.y >= p.size) {
+    let xy = vec2<u32>(id.x, id.y + p.row);
+    if (xy.x >= p.size || xy.y >= p.size || id.y >= PREFILTER_BAND_ROWS) {
         return;
     }
     let face = p.face + id.z;
-    let uv = texel_uv(p.size, id.xy);
+    let uv = texel_uv(p.size, xy);
     let n = face_direction(face, uv.x, uv.y);
     var l: Spectrum;
     if (p.alpha <= 0.0) {
@@ -20,7 +21,7 @@ fn build_environment_prefilter(@builtin(global_invocation_id) id: vec3<u32>) {
     } else {
         l = ggx_importance_sampled(n, p.alpha);
     }
-    textureStore(environment_out, id.xy, face, vec4<f32>(l, 1.0));
+    textureStore(environment_out, xy, face, vec4<f32>(l, 1.0));
 }
 
 /// `prefiltered_from_set`: Σ L(l) (n·l) / Σ (n·l) over GGX half vectors of a Hammersley set,

@@ -201,7 +201,8 @@ struct EnvironmentParams {
     /// α from which a level is the convolution summed over the source level `broad_level`.
     broad_alpha: f32,
     broad_level: u32,
-    _pad0: u32,
+    /// The first row written (prefilter steps write a band of rows).
+    row: u32,
     _pad1: u32,
     _pad2: u32,
 }
