@@ -15,6 +15,9 @@ $bin render --preset earth --multiple-scattering reference --sun-elevation 30 --
 for p in earth earth-orbit lunar-eclipse mars; do
   $bin render --gpu --preset "$p" --width 480 --height 270 --quiet -o "docs/gpu/$p.png"
 done
+# A scene lit by its sky: the GPU environment, the sun's beam and the aerial perspective.
+cargo run --release -q -p skyscatter-gpu --example lit_scene -- docs/lit-scene.png 25
+cargo run --release -q -p skyscatter-gpu --example lit_scene -- docs/lit-scene-low-sun.png 4
 # The web viewer as a user sees it (headless chromium, software WebGPU; needs scripts/build-web.sh
 # before the cargo build above, and the browser tests' npm packages).
 (cd crates/skyscatter-web/tests && npm ci --no-audit --no-fund --silent)
