@@ -16,9 +16,17 @@
 pub mod spectral_wgsl;
 pub mod state;
 
+/// The lit sphere's shader (`sphere.rs`) and the renderer's WGSL modules it is assembled with,
+/// in order, after the two aliases it needs: here so that a host test validates the assembly.
+pub const SPHERE_WGSL: &str = include_str!("sphere.wgsl");
+pub const SPHERE_MODULES: [&str; 3] = ["tone_map", "full_screen", "spherical_harmonics"];
+pub const SPHERE_PRELUDE: &str = "alias Spectrum = vec3<f32>;\nalias Direction = vec3<f32>;\n";
+
 #[cfg(target_arch = "wasm32")]
 mod display;
 #[cfg(target_arch = "wasm32")]
 mod spectral;
+#[cfg(target_arch = "wasm32")]
+mod sphere;
 #[cfg(target_arch = "wasm32")]
 mod viewer;

@@ -358,7 +358,42 @@ pub fn controls(preset: &str) -> Result<Vec<Control>, Error> {
         missing.is_none(),
         &spectral_note,
     );
+    push(
+        "sphere",
+        "Lighting",
+        "Lit sphere",
+        "",
+        Widget::Choice { options: SPHERE_OPTIONS.to_vec() },
+        SPHERE_OFF.into(),
+        true,
+        "a small sphere lit by this sky: the sun's beam at the camera, the sky's spherical harmonics \
+         and its GGX-prefiltered cube map (what `skyscatter light` and `envmap` give an engine); \
+         three-channel pictures only",
+    );
     Ok(out)
+}
+
+/// The lit sphere is off.
+pub const SPHERE_OFF: &str = "off";
+/// The lit sphere's choices: off, white (a Lambertian of albedo 0.8) or metal (polished silver).
+pub const SPHERE_OPTIONS: &[&str] = &[SPHERE_OFF, "white", "metal"];
+
+/// What the sphere is made of.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SphereMaterial {
+    White,
+    Metal,
+}
+
+/// The sphere a state asks for (`None`: off); another value is an error naming the control.
+pub fn sphere(state: &Map<String, Value>) -> Result<Option<SphereMaterial>, Error> {
+    match state.get("sphere") {
+        None | Some(Value::Null) => Ok(None),
+        Some(Value::String(s)) if s == SPHERE_OFF => Ok(None),
+        Some(Value::String(s)) if s == "white" => Ok(Some(SphereMaterial::White)),
+        Some(Value::String(s)) if s == "metal" => Ok(Some(SphereMaterial::Metal)),
+        Some(v) => Err(Error::invalid("sphere", v, format!("one of {}", SPHERE_OPTIONS.join(", ")))),
+    }
 }
 
 /// The note of a scattering colour: spectral rendering takes it from the spectral model.
@@ -788,6 +823,17 @@ mod tests {
         assert!((el - 30.0).abs() < 1e-9, "{el}");
         // The view azimuth is measured from the sun's.
         assert!((az - 120.0).abs() < 1e-9, "{az}");
+    }
+
+    #[test]
+    fn the_sphere_control_names_bad_values() {
+        let state = |v: Value| Map::from_iter([("sphere".to_string(), v)]);
+        assert_eq!(sphere(&state("white".into())).unwrap(), Some(SphereMaterial::White));
+        assert_eq!(sphere(&state("metal".into())).unwrap(), Some(SphereMaterial::Metal));
+        assert_eq!(sphere(&state("off".into())).unwrap(), None);
+        assert_eq!(sphere(&Map::new()).unwrap(), None);
+        let e = sphere(&state("glass".into())).unwrap_err().to_string();
+        assert!(e.contains("sphere") && e.contains("glass") && e.contains("white"), "{e}");
     }
 
     #[test]

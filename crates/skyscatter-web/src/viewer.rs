@@ -77,6 +77,9 @@ pub struct Viewer {
     /// The last frame was drawn by the renderer's render pass straight into the canvas
     /// (`record_display`), not through the radiance texture.
     drawn_in_display: bool,
+    /// The lit sphere in the picture's corner, and what it is made of (`None`: not drawn).
+    sphere: crate::sphere::LitSphere,
+    sphere_material: Option<state::SphereMaterial>,
 }
 
 #[wasm_bindgen]
@@ -124,6 +127,7 @@ impl Viewer {
         renderer.add_display_format(config.format);
         let display = Display::new(&device, config.format);
         let spectral = Spectral::new(&device);
+        let sphere = crate::sphere::LitSphere::new(&device, config.format);
         Ok(Viewer {
             _instance: instance,
             surface,
@@ -137,6 +141,8 @@ impl Viewer {
             sampling: None,
             tables_for: None,
             drawn_in_display: false,
+            sphere,
+            sphere_material: None,
         })
     }
 
@@ -156,7 +162,10 @@ impl Viewer {
         let state = parse_state(state_json)?;
         let scene = state::scene(&state, self.config.width, self.config.height).map_err(js_error)?;
         let sampling = state::spectral(&state).map_err(js_error)?;
-        self.show(scene, sampling)
+        let sphere = state::sphere(&state).map_err(js_error)?;
+        self.show(scene, sampling)?;
+        self.sphere_material = sphere;
+        Ok(())
     }
 
     fn show(&mut self, scene: Scene, sampling: Option<SpectralSampling>) -> Result<(), JsValue> {
@@ -264,6 +273,12 @@ impl Viewer {
                     self.display.record(&mut encoder, &view);
                 }
                 self.tables_for = Some(key);
+                if let Some(material) = self.sphere_material {
+                    let tone = self.display.tone_map();
+                    self.sphere
+                        .record(&self.device, &mut self.renderer, &mut encoder, &view, tone, scene, material)
+                        .map_err(js_error)?;
+                }
             } else {
                 self.display.record(&mut encoder, &view);
             }

@@ -215,6 +215,30 @@ test('every preset loads and draws', async () => {
   }
 });
 
+test('the lit sphere shows the light of the sky, white and metal, and sits in the URL', async () => {
+  await page.locator('#preset').selectOption('earth');
+  await setNumber('sun_el', 30);
+  await setNumber('view_el', 10);
+  const off = await picture();
+  const select = page.locator('[data-key="sphere"] select');
+  await select.selectOption('white');
+  assert.match(page.url(), /sphere=white/);
+  const white = await picture();
+  await select.selectOption('metal');
+  const metal = await picture();
+  assert.equal(await status(), '');
+  // The sphere sits in the bottom-right corner, a tenth of the picture high; the rest is the sky.
+  const corner = (px) => at(px, 0.93, 0.87);
+  const diff = (a, b) => Math.abs(a[0] - b[0]) + Math.abs(a[1] - b[1]) + Math.abs(a[2] - b[2]);
+  assert.ok(diff(corner(off), corner(white)) > 20, `white sphere ${corner(white)} vs sky ${corner(off)}`);
+  assert.ok(diff(corner(white), corner(metal)) > 10, `metal ${corner(metal)} vs white ${corner(white)}`);
+  assert.ok(meanAbsDiff(off.slice(0, W * 9), white.slice(0, W * 9)) < 1, 'the upper half changed');
+  // A white Lambertian sphere under a 30° sun: near-white, not tinted like the blue sky.
+  const [r, g, b] = corner(white);
+  assert.ok(r > 120 && g > 120 && b > 120, `white sphere ${[r, g, b]}`);
+  await select.selectOption('off');
+});
+
 test('no console errors', () => {
   assert.deepEqual(consoleErrors, []);
 });

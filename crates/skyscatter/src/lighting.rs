@@ -168,7 +168,10 @@ impl LightProbe {
     /// irradiance, the sky in those per steradian. `render` draws the sky's panorama
     /// ([`cpu_panorama`] or the GPU's).
     pub fn channels(scene: &Scene, width: u32, render: &mut PanoramaRenderer) -> Result<Self, Error> {
-        let ctx = Context::new(panorama_scene(scene, width))?;
+        let mut ctx = Context::new(panorama_scene(scene, width))?;
+        // Each direction is one sample of an integral over thousands: the pictures' budget (1 %
+        // per direction) leaves the integral's noise near 0.02 %.
+        ctx.reference = crate::reference::ReferenceSettings::for_pictures();
         let rig = CameraRig::from_scene(&ctx.scene);
         let path = Renderer::new(&ctx, rig)?.path_name();
         let pixels = render(&ctx)?;

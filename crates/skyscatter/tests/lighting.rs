@@ -41,17 +41,17 @@ fn the_beam_at_the_ground_matches_the_direct_transmittance() {
     }
 }
 
-/// The sky's horizontal irradiance against CDISORT's `diffuse_down_ground` (both albedos, sun
-/// zenith 30° and 60°): the cosine-weighted integral of the LUT path's sky over the panorama.
-/// Bounds from the issue: RMS ≤ 3 %, max ≤ 6 %. CDISORT's diffuse field is plane-parallel,
-/// which puts about 0.3–1 % of the difference on the geometry at these sun angles.
-#[test]
-fn sky_irradiance_matches_cdisort_diffuse_flux() {
+/// The sky's horizontal irradiance of `mode` against CDISORT's `diffuse_down_ground` (both
+/// albedos, sun zenith 30° and 60°), on the validation scene changed by `adapt`: (RMS, max) of
+/// the relative errors, and each error, printed per row.
+fn sky_irradiance_errors(mode: MultipleScatteringMode, width: u32, adapt: fn(&mut Scene)) -> (f64, f64, Vec<f64>) {
     let fluxes = ReferenceData::embedded().flux_rows().unwrap();
     let mut errors = Vec::new();
     for albedo in [0.0, 0.3] {
         for sz in [30.0, 60.0] {
-            let e = probe(&ground_scene(albedo, sz, MultipleScatteringMode::Lut), 256).sky.irradiance_horizontal;
+            let mut scene = ground_scene(albedo, sz, mode);
+            adapt(&mut scene);
+            let e = probe(&scene, width).sky.irradiance_horizontal;
             for (c, w) in [680.0, 550.0, 440.0].into_iter().enumerate() {
                 let row = fluxes
                     .iter()
@@ -59,7 +59,7 @@ fn sky_irradiance_matches_cdisort_diffuse_flux() {
                     .unwrap();
                 let error = e[c] / row.diffuse_down_ground - 1.0;
                 eprintln!(
-                    "a {albedo} θ0 {sz} λ {w}: lut {:.5e} CDISORT {:.5e} ({error:+.4})",
+                    "a {albedo} θ0 {sz} λ {w}: {mode} {:.5e} CDISORT {:.5e} ({error:+.4})",
                     e[c], row.diffuse_down_ground
                 );
                 errors.push(error);
@@ -68,8 +68,50 @@ fn sky_irradiance_matches_cdisort_diffuse_flux() {
     }
     let rms = (errors.iter().map(|e| e * e).sum::<f64>() / errors.len() as f64).sqrt();
     let max = errors.iter().fold(0.0f64, |m, e| m.max(e.abs()));
-    eprintln!("sky irradiance against CDISORT: RMS {:.2} %, max {:.2} %", 100.0 * rms, 100.0 * max);
+    eprintln!("{mode} sky irradiance against CDISORT: RMS {:.2} %, max {:.2} %", 100.0 * rms, 100.0 * max);
+    (rms, max, errors)
+}
+
+/// The LUT path's sky over the panorama against CDISORT. Bounds from the issue: RMS ≤ 3 %,
+/// max ≤ 6 %. CDISORT's diffuse field is plane-parallel, which puts about 0.3–1 % of the
+/// difference on the geometry at these sun angles.
+#[test]
+fn sky_irradiance_matches_cdisort_diffuse_flux() {
+    let (rms, max, _) = sky_irradiance_errors(MultipleScatteringMode::Lut, 256, |_| {});
     assert!(rms <= 0.03 && max <= 0.06, "RMS {rms}, max {max}");
+}
+
+/// The reference path tracer's sky over a 64 × 32 panorama (2,048 directions, each to the
+/// pictures' 1 % budget: the integral's noise is about 0.02 %) against CDISORT: the issue's
+/// bound, RMS ≤ 2 % (measured 1.24 %). Every row is low, by 0.8–1.9 %, most in the red: see
+/// the next test for why.
+#[test]
+fn reference_sky_irradiance_matches_cdisort_diffuse_flux() {
+    let (rms, max, errors) = sky_irradiance_errors(MultipleScatteringMode::Reference, 64, |_| {});
+    assert!(rms <= 0.02 && max <= 0.04, "RMS {rms}, max {max}");
+    assert!(errors.iter().all(|e| *e < 0.0), "{errors:?}");
+}
+
+/// CDISORT is pseudo-spherical: its beam crosses a spherical shell but its diffuse field is
+/// plane-parallel. The same atmosphere on a planet a thousand times larger (R = 6.36·10⁹ m, the
+/// same 100 km of air) has a plane-parallel diffuse field, and there the reference path tracer
+/// agrees with CDISORT to +0.3 … +0.9 % on this 64 × 32 panorama (+0.1 … +0.7 % at 128 × 64;
+/// the beam's sec θ against the Chapman function at 60° is part of it), where on Earth it is
+/// 0.8–1.9 % low: the deficit is the sphere's. Near the horizon a spherical sky's paths are finite (a few hundred km) where a
+/// plane-parallel one's are endless, so it is darker there, most in the red where those paths
+/// are optically thinnest. The bound, 1 % either side, is one the spherical run fails.
+#[test]
+fn the_reference_deficit_against_cdisort_is_the_spherical_geometry() {
+    let (_, max, errors) = sky_irradiance_errors(MultipleScatteringMode::Reference, 64, |s| {
+        let body = &mut s.bodies[0];
+        let air = body.atmosphere.as_mut().unwrap();
+        let depth = air.top_radius - body.radius_m;
+        body.radius_m *= 1000.0;
+        air.bottom_radius = body.radius_m;
+        air.top_radius = body.radius_m + depth;
+    });
+    eprintln!("plane-parallel reference against CDISORT: {errors:+.4?}");
+    assert!(max <= 0.01, "{errors:?}");
 }
 
 /// The panorama's own quadrature of the irradiance on a surface facing `n`.
