@@ -18,7 +18,7 @@ use skyscatter::units::Spectrum;
 use skyscatter::{presets, Error, Scene};
 
 /// The control panel's groups, in display order.
-pub const GROUPS: &[&str] = &["Sun", "Atmosphere", "Multiple scattering", "Camera"];
+pub const GROUPS: &[&str] = &["Sun", "Atmosphere", "Multiple scattering", "Camera", "Lighting"];
 
 /// How a control is shown.
 #[derive(Clone, Debug, Serialize)]
@@ -823,6 +823,15 @@ mod tests {
         assert!((el - 30.0).abs() < 1e-9, "{el}");
         // The view azimuth is measured from the sun's.
         assert!((az - 120.0).abs() < 1e-9, "{az}");
+    }
+
+    #[test]
+    fn every_control_is_in_a_shown_group() {
+        for name in presets::names() {
+            for c in controls(name).unwrap() {
+                assert!(GROUPS.contains(&c.group), "{name}: {} in {}, which the panel does not show", c.key, c.group);
+            }
+        }
     }
 
     #[test]

@@ -219,6 +219,8 @@ test('the lit sphere shows the light of the sky, white and metal, and sits in th
   await page.locator('#preset').selectOption('earth');
   await setNumber('sun_el', 30);
   await setNumber('view_el', 10);
+  // The sun behind the camera: the sphere shows its sunlit side.
+  await setNumber('view_az', 180);
   const off = await picture();
   const select = page.locator('[data-key="sphere"] select');
   await select.selectOption('white');
@@ -233,7 +235,8 @@ test('the lit sphere shows the light of the sky, white and metal, and sits in th
   assert.ok(diff(corner(off), corner(white)) > 20, `white sphere ${corner(white)} vs sky ${corner(off)}`);
   assert.ok(diff(corner(white), corner(metal)) > 10, `metal ${corner(metal)} vs white ${corner(white)}`);
   assert.ok(meanAbsDiff(off.slice(0, W * 9), white.slice(0, W * 9)) < 1, 'the upper half changed');
-  // A white Lambertian sphere under a 30° sun: near-white, not tinted like the blue sky.
+  // A white Lambertian sphere facing a 30° sun: bright and near-white (its sky-lit back, seen
+  // toward the sun, is a bluish grey).
   const [r, g, b] = corner(white);
   assert.ok(r > 120 && g > 120 && b > 120, `white sphere ${[r, g, b]}`);
   await select.selectOption('off');
