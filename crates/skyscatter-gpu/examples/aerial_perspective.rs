@@ -61,33 +61,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         label: Some("geometry"),
         source: wgpu::ShaderSource::Wgsl(GEOMETRY.into()),
     });
-    let pipeline = gpu.device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: Some("geometry"),
-        layout: None,
-        vertex: wgpu::VertexState {
-            module: &module,
-            entry_point: Some("vs"),
-            compilation_options: Default::default(),
-            buffers: &[],
-        },
-        fragment: Some(wgpu::FragmentState {
-            module: &module,
-            entry_point: Some("fs"),
-            compilation_options: Default::default(),
-            targets: &[Some(wgpu::TextureFormat::Rgba32Float.into())],
-        }),
-        primitive: Default::default(),
-        depth_stencil: Some(wgpu::DepthStencilState {
-            format: wgpu::TextureFormat::Depth32Float,
-            depth_write_enabled: Some(true),
-            depth_compare: Some(wgpu::CompareFunction::Always),
-            stencil: Default::default(),
-            bias: Default::default(),
-        }),
-        multisample: Default::default(),
-        multiview_mask: None,
-        cache: None,
-    });
+    let pipeline = skyscatter_gpu::headless::geometry_pipeline(&gpu.device, &module);
     let color_view = color.create_view(&Default::default());
     let depth_view = depth.create_view(&Default::default());
     let sky_picture = output_texture(&gpu.device, w, h);

@@ -382,3 +382,37 @@ impl skyscatter::render::RowSource for Image {
         Ok(self.pixels[y0 as usize * w..y1 as usize * w].to_vec())
     }
 }
+
+/// The render pipeline of an application pass that draws one full-screen triangle (entry points
+/// `vs` and `fs` of `module`, bind groups from the shader) into an Rgba32Float colour target and
+/// a Depth32Float depth buffer, writing every fragment's depth (`frag_depth`): the geometry that
+/// the examples and tests put under the sky and the aerial perspective.
+pub fn geometry_pipeline(device: &wgpu::Device, module: &wgpu::ShaderModule) -> wgpu::RenderPipeline {
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some("geometry"),
+        layout: None,
+        vertex: wgpu::VertexState {
+            module,
+            entry_point: Some("vs"),
+            compilation_options: Default::default(),
+            buffers: &[],
+        },
+        fragment: Some(wgpu::FragmentState {
+            module,
+            entry_point: Some("fs"),
+            compilation_options: Default::default(),
+            targets: &[Some(wgpu::TextureFormat::Rgba32Float.into())],
+        }),
+        primitive: Default::default(),
+        depth_stencil: Some(wgpu::DepthStencilState {
+            format: wgpu::TextureFormat::Depth32Float,
+            depth_write_enabled: Some(true),
+            depth_compare: Some(wgpu::CompareFunction::Always),
+            stencil: Default::default(),
+            bias: Default::default(),
+        }),
+        multisample: Default::default(),
+        multiview_mask: None,
+        cache: None,
+    })
+}
