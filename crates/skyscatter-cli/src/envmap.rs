@@ -3,7 +3,7 @@
 
 use crate::cli::{load_scene, EnvmapArgs, UpArg};
 use crate::render::apply_place;
-use skyscatter::environment_map::{diffuse_map, downsampled_to, prefiltered_levels, sky_cube, CubeUp, FACE_NAMES};
+use skyscatter::environment_map::{diffuse_map, prefiltered_levels, sky_cube, CubeUp, FACE_NAMES};
 use skyscatter::lighting::panorama_scene;
 use skyscatter::output::{ktx2_cube_bytes, write_bytes};
 use skyscatter::presets::DEFAULT_PRESET;
@@ -87,7 +87,7 @@ pub fn run(a: EnvmapArgs) -> Result<(), Error> {
     ];
     write_bytes(&a.output, &ktx2_cube_bytes(&levels, &specular_kv))?;
     if let Some(path) = &a.diffuse {
-        let diffuse = diffuse_map(&downsampled_to(&source, 32), diffuse_size);
+        let diffuse = diffuse_map(&source, diffuse_size);
         let kv = [
             ("KTXwriter", writer.as_str()),
             ("skyscatter.frame", frame),

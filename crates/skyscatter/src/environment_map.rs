@@ -274,15 +274,8 @@ fn ggx_samples(alpha: f64, samples: u32, source_size: usize, levels: usize) -> V
         .collect()
 }
 
-/// The prefiltered radiance along `n` for roughness α (r²) from `chain` (the source and its box
-/// downsamplings, finest first), by filtered importance sampling with `samples` GGX directions.
-pub fn prefiltered_radiance(chain: &[Cube], n: Direction, alpha: f64, samples: u32) -> Spectrum {
-    if alpha <= 0.0 {
-        return chain[0].sample(n);
-    }
-    prefiltered_from_set(chain, n, &ggx_samples(alpha, samples, chain[0].size, chain.len()))
-}
-
+/// The prefiltered radiance along `n` from `chain` (the source and its box downsamplings,
+/// finest first) by filtered importance sampling over `set` (`ggx_samples` for α).
 fn prefiltered_from_set(chain: &[Cube], n: Direction, set: &[GgxSample]) -> Spectrum {
     let (t, b) = crate::geometry::orthonormal_basis(n);
     let (mut sum, mut weight) = (Spectrum::ZERO, 0.0);
@@ -305,22 +298,31 @@ fn prefiltered_from_set(chain: &[Cube], n: Direction, set: &[GgxSample]) -> Spec
 /// estimates, for the tests. units: those of the source.
 pub fn brute_force_ggx(source: &Cube, n: Direction, alpha: f64, split: usize) -> Spectrum {
     let size = source.size * split;
-    let (mut sum, mut weight) = (Spectrum::ZERO, 0.0);
-    for face in 0..6 {
-        for j in 0..size {
-            for i in 0..size {
+    let texels: Vec<(Direction, Spectrum, f64)> = (0..6)
+        .flat_map(|face| {
+            (0..size * size).map(move |k| {
+                let (i, j) = (k % size, k / size);
                 let (u, v) = texel_uv(size, i, j);
-                let l = face_direction(face, u, v);
-                let n_dot_l = n.dot(l);
-                if n_dot_l <= 0.0 {
-                    continue;
-                }
-                let h = (n + l).normalize();
-                let w = ggx_d(n.dot(h), alpha) * n_dot_l * texel_solid_angle(size, i, j);
-                sum += source.faces[face][(j / split) * source.size + i / split] * w;
-                weight += w;
-            }
+                let radiance = source.faces[face][(j / split) * source.size + i / split];
+                (face_direction(face, u, v), radiance, texel_solid_angle(size, i, j))
+            })
+        })
+        .collect();
+    ggx_convolution(&texels, n, alpha)
+}
+
+/// Σ L D(h) (n·l)⁺ ΔΩ / Σ D(h) (n·l)⁺ ΔΩ over `texels` (direction, radiance, solid angle).
+fn ggx_convolution(texels: &[(Direction, Spectrum, f64)], n: Direction, alpha: f64) -> Spectrum {
+    let (mut sum, mut weight) = (Spectrum::ZERO, 0.0);
+    for &(l, radiance, omega) in texels {
+        let n_dot_l = n.dot(l);
+        if n_dot_l <= 0.0 {
+            continue;
         }
+        let h = (n + l).normalize();
+        let w = ggx_d(n.dot(h), alpha) * n_dot_l * omega;
+        sum += radiance * w;
+        weight += w;
     }
     sum / weight
 }
@@ -348,7 +350,10 @@ pub fn prefiltered_levels(source: &Cube, samples: u32) -> Vec<Cube> {
         chain.push(next);
     }
     let mips = mip_count(source.size);
-    let broad = downsampled_to(source, BROAD_LOBE_SOURCE_SIZE);
+    // The broad lobes' source: the chain's level of BROAD_LOBE_SOURCE_SIZE² (or the source
+    // where smaller), its texels' directions and solid angles taken once for every texel.
+    let broad = chain.iter().find(|c| c.size <= BROAD_LOBE_SOURCE_SIZE).unwrap_or(source);
+    let broad_texels: Vec<(Direction, Spectrum, f64)> = broad.texels().collect();
     (0..mips)
         .map(|m| {
             if m == 0 {
@@ -357,7 +362,7 @@ pub fn prefiltered_levels(source: &Cube, samples: u32) -> Vec<Cube> {
             let r = mip_roughness(m, mips);
             let size = (source.size >> m).max(1);
             if r >= BROAD_LOBE_ROUGHNESS {
-                Cube::from_fn(size, |n| brute_force_ggx(&broad, n, r * r, 1))
+                Cube::from_fn(size, |n| ggx_convolution(&broad_texels, n, r * r))
             } else {
                 let set = ggx_samples(r * r, samples, source.size, chain.len());
                 Cube::from_fn(size, |n| prefiltered_from_set(&chain, n, &set))
@@ -366,10 +371,14 @@ pub fn prefiltered_levels(source: &Cube, samples: u32) -> Vec<Cube> {
         .collect()
 }
 
-/// The diffuse map of `size`²: E(n)/π from `source` (any resolution; 32² source faces integrate
-/// a uniform sky to 4e-5).
+/// Face size of the source the diffuse map sums over: 32² faces integrate a uniform sky's
+/// cosine lobe to 4e-5, and a finer source adds nothing the lobe would not smooth away.
+pub const DIFFUSE_SOURCE_SIZE: usize = 32;
+
+/// The diffuse map of `size`²: E(n)/π from `source` (any resolution), summed over its box-filtered
+/// level of `DIFFUSE_SOURCE_SIZE`².
 pub fn diffuse_map(source: &Cube, size: usize) -> Cube {
-    let texels: Vec<(Direction, Spectrum, f64)> = source.texels().collect();
+    let texels: Vec<(Direction, Spectrum, f64)> = downsampled_to(source, DIFFUSE_SOURCE_SIZE).texels().collect();
     Cube::from_fn(size, |n| {
         let e: Spectrum = texels.iter().map(|(l, radiance, omega)| *radiance * (n.dot(*l).max(0.0) * omega)).sum();
         e / PI

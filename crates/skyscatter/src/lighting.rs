@@ -173,7 +173,7 @@ impl LightProbe {
         // per direction) leaves the integral's noise near 0.02 %.
         ctx.reference = crate::reference::ReferenceSettings::for_pictures();
         let rig = CameraRig::from_scene(&ctx.scene);
-        let path = Renderer::new(&ctx, rig)?.path_name();
+        let path = Renderer::path_name_for(&ctx, &rig)?;
         let pixels = render(&ctx)?;
         let (w, h) = (ctx.scene.camera.width, ctx.scene.camera.height);
         Ok(Self {
@@ -204,16 +204,20 @@ impl LightProbe {
             })
             .collect::<Result<Vec<_>, Error>>()?;
         let rig = CameraRig::from_scene(&contexts[0].scene);
-        let path = Renderer::new(&contexts[0], rig)?.path_name();
-        let mut xyz: Vec<Spectrum> = vec![Spectrum::ZERO; contexts[0].lights.len()];
-        for (ctx, weights) in contexts.iter().zip(sampling.batch_xyz_weights()) {
-            for (acc, beam) in xyz.iter_mut().zip(beam_lights(ctx, rig.position)) {
-                *acc +=
-                    weights[0] * beam.irradiance.x + weights[1] * beam.irradiance.y + weights[2] * beam.irradiance.z;
-            }
-        }
-        let mut lights = beam_lights(&contexts[0], rig.position);
-        for (light, xyz) in lights.iter_mut().zip(xyz) {
+        let path = Renderer::path_name_for(&contexts[0], &rig)?;
+        // Each batch's beams at its wavelengths; names and directions are the first batch's.
+        let batches: Vec<Vec<BeamLight>> = contexts.iter().map(|ctx| beam_lights(ctx, rig.position)).collect();
+        let weights = sampling.batch_xyz_weights();
+        let mut lights = batches[0].clone();
+        for (k, light) in lights.iter_mut().enumerate() {
+            let xyz: Spectrum = batches
+                .iter()
+                .zip(&weights)
+                .map(|(beams, w)| {
+                    let e = beams[k].irradiance;
+                    w[0] * e.x + w[1] * e.y + w[2] * e.z
+                })
+                .sum();
             light.irradiance = srgb_from_xyz(xyz);
         }
         let pixels = render(&contexts)?;

@@ -218,22 +218,7 @@ pub struct Renderer<'a> {
 
 impl<'a> Renderer<'a> {
     pub fn new(ctx: &'a Context, rig: CameraRig) -> Result<Self, Error> {
-        let applies = SkyView::applies(ctx, &rig);
-        let use_sky_view = match ctx.scene.render.path {
-            RenderPath::Auto => applies,
-            RenderPath::March => false,
-            RenderPath::SkyView => {
-                if !applies {
-                    return Err(Error::invalid(
-                        "render.path",
-                        "sky-view",
-                        "march or auto for this scene: the sky-view LUT needs one body, one parallel sun and the camera inside the atmosphere",
-                    ));
-                }
-                true
-            }
-        };
-        let sky_view = use_sky_view.then(|| {
+        let sky_view = Self::uses_sky_view(ctx, &rig)?.then(|| {
             SkyView::build(
                 ctx,
                 rig.position,
@@ -244,13 +229,40 @@ impl<'a> Renderer<'a> {
         Ok(Self { ctx, rig, sky_view, include_sun: ctx.scene.render.sun_disc })
     }
 
-    /// Which integrator this renderer uses, for `--json` reports.
-    pub fn path_name(&self) -> &'static str {
-        if self.sky_view.is_some() {
+    /// Whether a renderer of `ctx` for `rig` draws from the sky-view LUT (else by the march), as
+    /// the scene's `render.path` asks; an error where it asks for the sky-view path and that
+    /// does not apply.
+    pub fn uses_sky_view(ctx: &Context, rig: &CameraRig) -> Result<bool, Error> {
+        let applies = SkyView::applies(ctx, rig);
+        match ctx.scene.render.path {
+            RenderPath::Auto => Ok(applies),
+            RenderPath::March => Ok(false),
+            RenderPath::SkyView if applies => Ok(true),
+            RenderPath::SkyView => Err(Error::invalid(
+                "render.path",
+                "sky-view",
+                "march or auto for this scene: the sky-view LUT needs one body, one parallel sun and the camera inside the atmosphere",
+            )),
+        }
+    }
+
+    /// The name of the integrator a renderer of `ctx` for `rig` would use (`path_name`),
+    /// without building its sky-view table.
+    pub fn path_name_for(ctx: &Context, rig: &CameraRig) -> Result<&'static str, Error> {
+        Ok(Self::name_of_path(Self::uses_sky_view(ctx, rig)?))
+    }
+
+    fn name_of_path(sky_view: bool) -> &'static str {
+        if sky_view {
             "sky-view"
         } else {
             "march"
         }
+    }
+
+    /// Which integrator this renderer uses, for `--json` reports.
+    pub fn path_name(&self) -> &'static str {
+        Self::name_of_path(self.sky_view.is_some())
     }
 
     /// Linear radiance (sun disc included unless turned off) of pixel (i, j).

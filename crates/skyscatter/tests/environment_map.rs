@@ -3,8 +3,8 @@
 //! spherical harmonics and the panorama's quadrature.
 
 use skyscatter::environment_map::{
-    brute_force_ggx, diffuse_map, downsampled_to, face_coordinates, face_direction, mip_count, mip_roughness,
-    prefiltered_levels, sky_cube, Cube, CubeUp, GGX_SAMPLES,
+    brute_force_ggx, diffuse_map, face_coordinates, face_direction, mip_count, mip_roughness, prefiltered_levels,
+    sky_cube, Cube, CubeUp, GGX_SAMPLES,
 };
 use skyscatter::lighting::{equirect_direction, equirect_pixel_solid_angle, panorama_scene, SkyLight};
 use skyscatter::render::{CameraRig, Renderer, SpectralRenderer};
@@ -131,7 +131,7 @@ fn the_diffuse_map_matches_the_quadrature_and_the_spherical_harmonics() {
         let pixels = renderer.render_rows(0, 128, &CANCEL).unwrap();
         let sky = SkyLight::from_panorama(256, 128, &pixels);
         let source = sky_cube(128, CubeUp::Z, |d| renderer.radiance_toward(d));
-        let diffuse = diffuse_map(&downsampled_to(&source, 32), 16);
+        let diffuse = diffuse_map(&source, 16);
         let mean = sky.sh.coefficients[0] * (std::f64::consts::PI / (4.0 * std::f64::consts::PI).sqrt());
         let (mut worst_quadrature, mut worst_sh) = (0.0f64, 0.0f64);
         for face in 0..6 {
