@@ -42,21 +42,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     sky.update(&scene)?;
 
     // The application's buffers.
-    let color = gpu.device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("app colour"),
-        size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: wgpu::TextureFormat::Rgba32Float,
-        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
-        view_formats: &[],
-    });
-    let depth = gpu.device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("app depth"),
-        format: wgpu::TextureFormat::Depth32Float,
-        ..color_descriptor_like(w, h)
-    });
+    let (color, depth) = skyscatter_gpu::headless::geometry_targets(&gpu.device, (w, h));
     let module = gpu.device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some("geometry"),
         source: wgpu::ShaderSource::Wgsl(GEOMETRY.into()),
@@ -67,28 +53,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let sky_picture = output_texture(&gpu.device, w, h);
     let lit = output_texture(&gpu.device, w, h);
     let mut encoder = gpu.device.create_command_encoder(&Default::default());
-    {
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("geometry"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: &color_view,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
-                    store: wgpu::StoreOp::Store,
-                },
-            })],
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &depth_view,
-                depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(0.0), store: wgpu::StoreOp::Store }),
-                stencil_ops: None,
-            }),
-            ..Default::default()
-        });
-        pass.set_pipeline(&pipeline);
-        pass.draw(0..3, 0..1);
-    }
+    skyscatter_gpu::headless::record_geometry(&mut encoder, &pipeline, None, &color_view, &depth_view);
     // The sky (every table rebuilt) and then the aerial perspective over the application's
     // geometry, in the application's encoder.
     sky.record(&mut encoder, &sky_picture.create_view(&Default::default()));
@@ -113,17 +78,4 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     image::save_buffer(&out, &bytes, w, h, image::ColorType::Rgb8)?;
     eprintln!("wrote {out} on {}", gpu.adapter_name());
     Ok(())
-}
-
-fn color_descriptor_like(w: u32, h: u32) -> wgpu::TextureDescriptor<'static> {
-    wgpu::TextureDescriptor {
-        label: None,
-        size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: wgpu::TextureFormat::Rgba32Float,
-        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
-        view_formats: &[],
-    }
 }

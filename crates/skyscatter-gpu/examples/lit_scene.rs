@@ -204,12 +204,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         dimension: Some(wgpu::TextureViewDimension::Cube),
         ..Default::default()
     });
-    let trilinear = gpu.device.create_sampler(&wgpu::SamplerDescriptor {
-        mag_filter: wgpu::FilterMode::Linear,
-        min_filter: wgpu::FilterMode::Linear,
-        mipmap_filter: wgpu::MipmapFilterMode::Linear,
-        ..Default::default()
-    });
+    let trilinear = skyscatter_gpu::headless::trilinear_sampler(&gpu.device, "trilinear");
     let group = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
         label: Some("lit scene"),
         layout: &pipeline.get_bind_group_layout(0),
@@ -221,20 +216,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ],
     });
 
-    let texture = |label, format| {
-        gpu.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some(label),
-            size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
-            view_formats: &[],
-        })
-    };
-    let color = texture("app colour", wgpu::TextureFormat::Rgba32Float);
-    let depth = texture("app depth", wgpu::TextureFormat::Depth32Float);
+    let (color, depth) = skyscatter_gpu::headless::geometry_targets(&gpu.device, (w, h));
     let (color_view, depth_view) = (color.create_view(&Default::default()), depth.create_view(&Default::default()));
     let sky_picture = output_texture(&gpu.device, w, h);
     let lit = output_texture(&gpu.device, w, h);
@@ -244,29 +226,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut encoder = gpu.device.create_command_encoder(&Default::default());
     sky.record(&mut encoder, &sky_picture.create_view(&Default::default()));
     sky.record_environment(&mut encoder, &target, &EnvironmentStep::schedule(&cube))?;
-    {
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("geometry"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: &color_view,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
-                    store: wgpu::StoreOp::Store,
-                },
-            })],
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &depth_view,
-                depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(0.0), store: wgpu::StoreOp::Store }),
-                stencil_ops: None,
-            }),
-            ..Default::default()
-        });
-        pass.set_pipeline(&pipeline);
-        pass.set_bind_group(0, &group, &[]);
-        pass.draw(0..3, 0..1);
-    }
+    skyscatter_gpu::headless::record_geometry(&mut encoder, &pipeline, Some(&group), &color_view, &depth_view);
     sky.record_aerial_perspective(
         &mut encoder,
         &color_view,

@@ -101,13 +101,7 @@ impl EnvironmentSource {
             })
         };
         let array = wgpu::TextureViewDimension::D2Array;
-        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
-            label: Some("environment trilinear"),
-            mag_filter: wgpu::FilterMode::Linear,
-            min_filter: wgpu::FilterMode::Linear,
-            mipmap_filter: wgpu::MipmapFilterMode::Linear,
-            ..Default::default()
-        });
+        let sampler = crate::headless::trilinear_sampler(device, "environment trilinear");
         Self {
             size,
             layers: view(array, 0, None),

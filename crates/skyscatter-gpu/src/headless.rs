@@ -416,3 +416,57 @@ pub fn geometry_pipeline(device: &wgpu::Device, module: &wgpu::ShaderModule) -> 
         cache: None,
     })
 }
+
+/// The colour (Rgba32Float) and depth (Depth32Float) targets of `geometry_pipeline` at `size`,
+/// readable by `SkyRenderer::record_aerial_perspective`.
+pub fn geometry_targets(device: &wgpu::Device, size: (u32, u32)) -> (wgpu::Texture, wgpu::Texture) {
+    let usage = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING;
+    (
+        texture_2d(device, "geometry colour", size, wgpu::TextureFormat::Rgba32Float, usage),
+        texture_2d(device, "geometry depth", size, wgpu::TextureFormat::Depth32Float, usage),
+    )
+}
+
+/// Record the geometry pass of `geometry_pipeline` into `encoder`: `color` cleared to
+/// transparent black and `depth` to 0 (the far plane of a reversed projection), then the one
+/// triangle with bind group 0 `group` where the shader binds one.
+pub fn record_geometry(
+    encoder: &mut wgpu::CommandEncoder,
+    pipeline: &wgpu::RenderPipeline,
+    group: Option<&wgpu::BindGroup>,
+    color: &wgpu::TextureView,
+    depth: &wgpu::TextureView,
+) {
+    let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some("geometry"),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view: color,
+            depth_slice: None,
+            resolve_target: None,
+            ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT), store: wgpu::StoreOp::Store },
+        })],
+        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+            view: depth,
+            depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(0.0), store: wgpu::StoreOp::Store }),
+            stencil_ops: None,
+        }),
+        ..Default::default()
+    });
+    pass.set_pipeline(pipeline);
+    if let Some(group) = group {
+        pass.set_bind_group(0, group, &[]);
+    }
+    pass.draw(0..3, 0..1);
+}
+
+/// Trilinear filtering (linear between texels and between mip levels), clamped to the edge: how
+/// a cube map of prefiltered mips is read at a fractional roughness level.
+pub fn trilinear_sampler(device: &wgpu::Device, label: &str) -> wgpu::Sampler {
+    device.create_sampler(&wgpu::SamplerDescriptor {
+        label: Some(label),
+        mag_filter: wgpu::FilterMode::Linear,
+        min_filter: wgpu::FilterMode::Linear,
+        mipmap_filter: wgpu::MipmapFilterMode::Linear,
+        ..Default::default()
+    })
+}

@@ -46,21 +46,7 @@ fn aerial_perspective_matches_the_cpu_march() {
         source: wgpu::ShaderSource::Wgsl(GEOMETRY.replace("WIDTHu", &format!("{W}u")).into()),
     });
     let pipeline = skyscatter_gpu::headless::geometry_pipeline(device, &module);
-    let texture = |format, usage| {
-        device.create_texture(&wgpu::TextureDescriptor {
-            label: None,
-            size: wgpu::Extent3d { width: W, height: H, depth_or_array_layers: 1 },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format,
-            usage,
-            view_formats: &[],
-        })
-    };
-    use wgpu::TextureUsages as U;
-    let color = texture(wgpu::TextureFormat::Rgba32Float, U::RENDER_ATTACHMENT | U::TEXTURE_BINDING);
-    let depth = texture(wgpu::TextureFormat::Depth32Float, U::RENDER_ATTACHMENT | U::TEXTURE_BINDING);
+    let (color, depth) = skyscatter_gpu::headless::geometry_targets(device, (W, H));
     let (color_view, depth_view) = (color.create_view(&Default::default()), depth.create_view(&Default::default()));
     let out = output_texture(device, W, H);
     let out_view = out.create_view(&Default::default());
@@ -101,32 +87,7 @@ fn aerial_perspective_matches_the_cpu_march() {
                 entries: &[wgpu::BindGroupEntry { binding: 0, resource: buffer.as_entire_binding() }],
             });
             let mut encoder = device.create_command_encoder(&Default::default());
-            {
-                let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                    label: Some("geometry"),
-                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                        view: &color_view,
-                        depth_slice: None,
-                        resolve_target: None,
-                        ops: wgpu::Operations {
-                            load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
-                            store: wgpu::StoreOp::Store,
-                        },
-                    })],
-                    depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                        view: &depth_view,
-                        depth_ops: Some(wgpu::Operations {
-                            load: wgpu::LoadOp::Clear(0.0),
-                            store: wgpu::StoreOp::Store,
-                        }),
-                        stencil_ops: None,
-                    }),
-                    ..Default::default()
-                });
-                pass.set_pipeline(&pipeline);
-                pass.set_bind_group(0, &group, &[]);
-                pass.draw(0..3, 0..1);
-            }
+            skyscatter_gpu::headless::record_geometry(&mut encoder, &pipeline, Some(&group), &color_view, &depth_view);
             renderer.record_aerial_perspective(&mut encoder, &color_view, &depth_view, &out_view, (W, H));
             h.gpu.queue.submit([encoder.finish()]);
             radiance.push(read_rgba32f(&h.gpu, &out, W, H));

@@ -8,6 +8,7 @@ use skyscatter::bodies::filter_light_through_atmospheres;
 use skyscatter::environment_map::{mip_count, CubeUp};
 use skyscatter::render::CameraRig;
 use skyscatter::solar_disc::LimbDarkening;
+use skyscatter::units::{Direction, Position, Spectrum};
 use skyscatter::{Error, Scene};
 use skyscatter_gpu::headless::{environment_cube, environment_sh_buffer};
 use skyscatter_gpu::renderer::{EnvironmentStep, EnvironmentTarget};
@@ -34,8 +35,10 @@ pub struct LitSphere {
     cube_view: wgpu::TextureView,
     sh: wgpu::Buffer,
     sampler: wgpu::Sampler,
-    /// What the cube holds: the sky it was made for.
+    /// The sky the cube and `sun` were made for.
     sky: Option<String>,
+    /// The first sun's direction and its beam's irradiance at the camera.
+    sun: (Direction, Spectrum),
 }
 
 impl LitSphere {
@@ -70,14 +73,16 @@ impl LitSphere {
             dimension: Some(wgpu::TextureViewDimension::Cube),
             ..Default::default()
         });
-        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
-            label: Some("lit sphere trilinear"),
-            mag_filter: wgpu::FilterMode::Linear,
-            min_filter: wgpu::FilterMode::Linear,
-            mipmap_filter: wgpu::MipmapFilterMode::Linear,
-            ..Default::default()
-        });
-        Self { pipeline, cube, cube_view, sh: environment_sh_buffer(device), sampler, sky: None }
+        let sampler = skyscatter_gpu::headless::trilinear_sampler(device, "lit sphere trilinear");
+        Self {
+            pipeline,
+            cube,
+            cube_view,
+            sh: environment_sh_buffer(device),
+            sampler,
+            sky: None,
+            sun: (Direction::Z, Spectrum::ZERO),
+        }
     }
 
     /// Draw the sphere over `view` (the canvas, after the sky of `scene`'s frame was recorded
@@ -99,23 +104,13 @@ impl LitSphere {
         if self.sky.as_ref() != Some(&sky) {
             let target = EnvironmentTarget { cube: &self.cube, sh: &self.sh, up: CubeUp::Z };
             renderer.record_environment(encoder, &target, &EnvironmentStep::schedule(&self.cube))?;
+            self.sun = sun_beam(scene, rig.position);
             self.sky = Some(sky);
         }
-        // The first sun's beam at the camera, through every atmosphere on the way.
-        let sun = scene.resolved_suns().into_iter().next();
-        let (direction, irradiance) = match sun {
-            Some(s) => {
-                let limb = LimbDarkening::solar(scene.wavelengths_nm);
-                let x = skyscatter_gpu::renderer::lift_off_surfaces(scene, rig.position);
-                let t =
-                    filter_light_through_atmospheres(&scene.bodies, &[], x, s.direction, s.angular_radius, &limb, None);
-                (s.direction, s.sun.irradiance * t)
-            }
-            None => (skyscatter::units::Direction::Z, skyscatter::units::Direction::ZERO),
-        };
+        let (direction, irradiance) = self.sun;
         let (w, h) = (scene.camera.width as f64, scene.camera.height as f64);
         let radius = 0.1 * w.min(h);
-        let v4 = |v: skyscatter::units::Direction, w: f64| [v.x as f32, v.y as f32, v.z as f32, w as f32];
+        let v4 = |v: Direction, w: f64| [v.x as f32, v.y as f32, v.z as f32, w as f32];
         let uniforms: [[f32; 4]; 7] = [
             v4(rig.right, 0.0),
             v4(rig.up, 0.0),
@@ -160,5 +155,20 @@ impl LitSphere {
         pass.set_bind_group(0, &group, &[]);
         pass.draw(0..3, 0..1);
         Ok(())
+    }
+}
+
+/// The first sun's direction and beam at `camera`, through every atmosphere on the way by the
+/// exact paths (`filter_light_through_atmospheres` without tables: the core's tables would cost
+/// a build on the CPU for each new sky).
+fn sun_beam(scene: &Scene, camera: Position) -> (Direction, Spectrum) {
+    match scene.resolved_suns().into_iter().next() {
+        Some(s) => {
+            let limb = LimbDarkening::solar(scene.wavelengths_nm);
+            let x = skyscatter_gpu::renderer::lift_off_surfaces(scene, camera);
+            let t = filter_light_through_atmospheres(&scene.bodies, &[], x, s.direction, s.angular_radius, &limb, None);
+            (s.direction, s.sun.irradiance * t)
+        }
+        None => (Direction::Z, Spectrum::ZERO),
     }
 }
