@@ -224,6 +224,10 @@ pub struct MediumSample {
     pub sigma_t: ScatteringSpectrum,
     /// Σ_c σ_s,c · P_c(ν) for the phase values given. units: m⁻¹ sr⁻¹.
     pub sigma_s_phase: Spectrum,
+    /// Σ_c σ_s,c ḡ_c, ḡ the phase function's mean cosine (`PhaseFunction::mean_cosine`): how
+    /// much of a vertical dipole in the light around the point its scattering passes on
+    /// (`multiple_scattering`). units: m⁻¹.
+    pub sigma_s_mean_cosine: ScatteringSpectrum,
 }
 
 impl Atmosphere {
@@ -290,6 +294,7 @@ impl Atmosphere {
                 s.sigma_s += sigma_s;
                 s.sigma_t += sigma_s + c.absorption * rho;
                 s.sigma_s_phase += sigma_s * *p;
+                s.sigma_s_mean_cosine += sigma_s * c.phase.mean_cosine();
             }
         }
         s

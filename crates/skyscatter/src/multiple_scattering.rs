@@ -29,7 +29,7 @@
 //! receives at Earth's optical depth and 0.66–0.82 at ten times it (the white-furnace test,
 //! `tests/energy.rs`); with it, what remains is the isotropic-higher-orders approximation.
 
-use crate::atmosphere::{ApproximateMultipleScattering, Atmosphere};
+use crate::atmosphere::{ApproximateMultipleScattering, Atmosphere, MediumSample};
 use crate::density::normalised_height;
 use crate::geometry::ray_sphere_intersections;
 use crate::lut::{
@@ -142,14 +142,17 @@ pub struct AtmosphereTables {
     /// ln Ψ_ms(r, μ_s), Ψ_ms in sr⁻¹ (radiance per unit irradiance, per unit σ_s path), floored
     /// at `LOG_TABLE_FLOOR` (see `multiple_scattering`).
     pub multiple_scattering: Table2,
-    /// E_sky(μ_s)/E_sun on the ground, μ_s from −1 to 1 at texel centres.
+    /// Ψ_B/Ψ_ms over the same layout: the vertical dipole of the higher orders' light relative
+    /// to its mean (`ScatteringOrders`), in [−3, 3]. units: 1.
+    pub multiple_scattering_dipole: Table2,
+    /// E_sky(μ_s)/E_sun on the ground, μ_s from −1 to 1 at texel centres: every order of the
+    /// sky's light, the ground's returns included.
     pub ground_irradiance: Vec<Spectrum>,
-    /// S̄, the spherical albedo of the atmosphere seen from below (`ground_return`). units: 1.
-    pub ground_return: Spectrum,
 }
 
 impl AtmosphereTables {
-    /// Build all tables for `atmosphere` over a ground of `albedo`.
+    /// Build all tables for `atmosphere` over a ground of `albedo`: the transmittance, then the
+    /// scattering orders one by one (`ScatteringOrders`).
     pub fn build(atmosphere: &Atmosphere, albedo: Spectrum) -> Self {
         let transmittance = build_transmittance_lut(atmosphere);
         let mut tables = Self {
@@ -157,20 +160,13 @@ impl AtmosphereTables {
             top_radius: atmosphere.top_radius,
             transmittance,
             multiple_scattering: Table2::new(MULTIPLE_SCATTERING_LUT_WIDTH, MULTIPLE_SCATTERING_LUT_HEIGHT),
+            multiple_scattering_dipole: Table2::new(MULTIPLE_SCATTERING_LUT_WIDTH, MULTIPLE_SCATTERING_LUT_HEIGHT),
             ground_irradiance: vec![Spectrum::ZERO; GROUND_IRRADIANCE_SIZE],
-            ground_return: Spectrum::ZERO,
         };
-        tables.ground_return = ground_return(atmosphere);
-        // Ψ_ms over a black ground, the sky's irradiance E_atm from it (every order of the air's
-        // own scattering), then the ground's total E_g = (T_sun μ + E_atm)/(1 − a S̄) with every
-        // return of its own light, kept as E_sky = E_g − T_sun μ, and Ψ_ms again with the ground
-        // lit by E_g. (Lighting the ground by a table that already holds its own return and then
-        // dividing by 1 − a S̄ again would count the returns twice: ten times Earth's air over a
-        // white ground then sends up 1.3–3.7 times what comes in.)
-        tables.multiple_scattering = build_multiple_scattering_lut(atmosphere, Spectrum::ZERO, &tables);
-        let sky = build_ground_irradiance(atmosphere, &tables, true);
-        tables.ground_irradiance = ground_sky_irradiance_with_returns(&tables, &sky, albedo);
-        tables.multiple_scattering = build_multiple_scattering_lut(atmosphere, albedo, &tables);
+        let orders = ScatteringOrders::build(atmosphere, albedo, &tables);
+        tables.multiple_scattering = orders.psi.log_mean;
+        tables.multiple_scattering_dipole = orders.psi.dipole_ratio;
+        tables.ground_irradiance = orders.ground_irradiance;
         tables
     }
 
@@ -196,21 +192,325 @@ impl AtmosphereTables {
     /// than its linear interpolation error.
     #[inline]
     pub fn multiple_scattering(&self, r: Length, mu_s: Number) -> Spectrum {
+        sample_r_mu_s_log_table(&self.multiple_scattering, self.bottom_radius, self.top_radius, r, mu_s)
+    }
+
+    /// The higher orders' source per unit sun irradiance at a point of scattering coefficient
+    /// σ_s (and Σσ_s ḡ `sigma_s_mean_cosine`) toward a viewer looking along a direction of
+    /// vertical cosine `mu_view` there (`ScatteringOrders`): σ_s Ψ_ms + Σσ_s ḡ Ψ_B μ_view.
+    /// units: m⁻¹ sr⁻¹.
+    #[inline]
+    pub fn multiple_scattering_source(
+        &self,
+        r: Length,
+        mu_s: Number,
+        mu_view: Number,
+        sigma_s: Spectrum,
+        sigma_s_mean_cosine: Spectrum,
+    ) -> Spectrum {
         let (u, v) = multiple_scattering_uv_from_r_mu_s(self.bottom_radius, self.top_radius, r, mu_s);
-        exp_from_log_table(self.multiple_scattering.sample(u, v))
+        let psi = exp_from_log_table(self.multiple_scattering.sample(u, v));
+        dipole_source(psi, self.multiple_scattering_dipole.sample(u, v), mu_view, sigma_s, sigma_s_mean_cosine)
     }
 
     /// E_sky(μ_s)/E_sun on the ground, interpolated in the logarithm (as `multiple_scattering`).
     #[inline]
     pub fn ground_sky_irradiance(&self, mu_s: Number) -> Spectrum {
-        let n = self.ground_irradiance.len();
-        let x = ((0.5 + 0.5 * mu_s) * n as f64 - 0.5).clamp(0.0, (n - 1) as f64);
-        let i = x.floor() as usize;
-        let j = (i + 1).min(n - 1);
-        let f = x - i as f64;
-        let (a, b) = (log_for_table(self.ground_irradiance[i]), log_for_table(self.ground_irradiance[j]));
-        exp_from_log_table(a * (1.0 - f) + b * f)
+        sample_mu_s_log_table(&self.ground_irradiance, mu_s)
     }
+
+    /// The sun's direct irradiance on the ground, E_0 = T_sun μ_s⁺ per unit sun irradiance.
+    #[inline]
+    pub fn ground_direct_irradiance(&self, mu_s: Number) -> Spectrum {
+        self.transmittance_to_top(self.bottom_radius, mu_s) * mu_s.max(0.0)
+    }
+}
+
+/// The scattered light of a field with mean A and vertical dipole B = ratio·A (L ≈ A + B μ)
+/// toward a viewer looking along vertical cosine `mu_view`: Σ_c σ_s,c (A + ḡ_c B μ_view), the
+/// dipole passed on by each phase function's mean cosine. A two-term field can ask a strongly
+/// forward phase for less than nothing (the back-scatter of light from below); the source is
+/// floored at 0 there.
+#[inline]
+pub fn dipole_source(
+    mean: Spectrum,
+    ratio: Spectrum,
+    mu_view: Number,
+    sigma_s: Spectrum,
+    sigma_s_mean_cosine: Spectrum,
+) -> Spectrum {
+    (sigma_s * mean + sigma_s_mean_cosine * mean * ratio * mu_view).max(Spectrum::ZERO)
+}
+
+/// A table over the MS LUT's (r, μ_s) layout holding logarithms (`log_for_table`), read
+/// bilinearly in the logarithm.
+#[inline]
+pub fn sample_r_mu_s_log_table(table: &Table2, rb: Length, rt: Length, r: Length, mu_s: Number) -> Spectrum {
+    let (u, v) = multiple_scattering_uv_from_r_mu_s(rb, rt, r, mu_s);
+    exp_from_log_table(table.sample(u, v))
+}
+
+/// A table of linear values over μ_s ∈ [−1, 1] at texel centres (the ground-irradiance layout),
+/// interpolated in the logarithm.
+#[inline]
+pub fn sample_mu_s_log_table(table: &[Spectrum], mu_s: Number) -> Spectrum {
+    let n = table.len();
+    let x = ((0.5 + 0.5 * mu_s) * n as f64 - 0.5).clamp(0.0, (n - 1) as f64);
+    let i = x.floor() as usize;
+    let j = (i + 1).min(n - 1);
+    let f = x - i as f64;
+    let (a, b) = (log_for_table(table[i]), log_for_table(table[j]));
+    exp_from_log_table(a * (1.0 - f) + b * f)
+}
+
+/// μ_s at texel `k` of the ground-irradiance layout.
+#[inline]
+pub fn ground_irradiance_mu_s(k: usize) -> Number {
+    2.0 * (k as f64 + 0.5) / GROUND_IRRADIANCE_SIZE as f64 - 1.0
+}
+
+/// Scattering orders summed one by one before the rest is closed as a geometric series.
+/// Measured on `earth-reference` (τ = 0.36 at 440 nm) the 440 nm sky at the ground changes by
+/// less than 0.1 % from 6 to 12 orders; ten times that air needs the series' tail, which the
+/// white-furnace test checks (`tests/energy.rs`).
+pub const SCATTERING_ORDERS: usize = 6;
+
+/// The orders of scattered light, each from the one before, in the approximation of Hillaire
+/// 2020 §5.5 that the light a point scatters after its first event is isotropic and depends on
+/// its radius and sun zenith cosine only (the planet-only model: one sun, a uniform ground).
+///
+/// L_n is the radiance after exactly n events (a scattering or a ground reflection); its
+/// source at a point is σ_s S_n, with S_1 = p(ν) T_sun (the true phase functions) and, for
+/// n ≥ 2, the isotropic S_n = G_n = (1/4π) ∫_4π L_{n−1} dω (`gather_order`):
+///
+/// ```text
+///   L_n(x, ω) = ∫ T(x, y) σ_s(y) S_n(y) dt + T(x, g) (a/π) E_{n−1}(g),   E_0 = T_sun μ_g⁺,
+///   E_n(μ_s)  = ∫_up L_n μ dω                          (the ground's irradiance of order n)
+///   Ψ_ms = Σ_{n≥2} G_n,   E_sky = Σ_{n≥1} E_n.
+/// ```
+///
+/// Hillaire sums the orders from the second on as L_2nd/(1 − f_ms), f_ms the share of isotropic
+/// light a point's neighbourhood scatters back to it, which assumes every later order lights the
+/// neighbourhood the way the second lights the point. It does not: under a low sun the air above
+/// a point is lit better than the point, and the series fell 2–3 % short of the reference path
+/// tracer's sky at a sun 80° from the zenith and 33 % short at 12° below the horizon; in air ten
+/// times Earth's the neighbourhood's dimmer returns made it send up 1.03 of the light that came
+/// in. Each order here takes its light from where the order before put it. After
+/// `SCATTERING_ORDERS` the field has settled into its slowest-decaying shape, and the rest is
+/// the geometric series of that shape's ratio ρ = ΣG_{K+1}/ΣG_K per channel (ρ < 1 for any
+/// atmosphere that loses light to space or to absorption).
+pub struct ScatteringOrders {
+    /// Σ_{n≥2} of the orders' light: Ψ_ms and its dipole.
+    pub psi: OrderTable,
+    /// E_sky per texel of the ground-irradiance layout.
+    pub ground_irradiance: Vec<Spectrum>,
+}
+
+/// One order's light around each point of the MS LUT's layout, L ≈ A + B μ (μ the vertical
+/// cosine of the direction looked along): ln A and B/A.
+#[derive(Clone, Debug)]
+pub struct OrderTable {
+    /// ln A (`log_for_table`), A = (1/4π) ∫ L dω. units of A: sr⁻¹ per unit sun irradiance.
+    pub log_mean: Table2,
+    /// B/A, B = (3/4π) ∫ L μ dω, in [−3, 3] (|B| ≤ 3A for any L ≥ 0).
+    pub dipole_ratio: Table2,
+}
+
+impl OrderTable {
+    fn from_sums(width: usize, height: usize, sums: &[(Spectrum, Spectrum)]) -> Self {
+        let mut t = Self { log_mean: Table2::new(width, height), dipole_ratio: Table2::new(width, height) };
+        for (k, &(a, b)) in sums.iter().enumerate() {
+            t.log_mean.data[k] = log_for_table(a);
+            t.dipole_ratio.data[k] = dipole_ratio(a, b);
+        }
+        t
+    }
+
+    /// (A, B) at texel k.
+    fn texel(&self, k: usize) -> (Spectrum, Spectrum) {
+        let a = exp_from_log_table(self.log_mean.data[k]);
+        (a, a * self.dipole_ratio.data[k])
+    }
+
+    /// The order's source toward a viewer along vertical cosine `mu_view` (`dipole_source`).
+    fn source(&self, rb: Length, rt: Length, r: Length, mu_s: Number, mu_view: Number, medium: &MediumSample) -> Spectrum {
+        let (u, v) = multiple_scattering_uv_from_r_mu_s(rb, rt, r, mu_s);
+        let mean = exp_from_log_table(self.log_mean.sample(u, v));
+        dipole_source(mean, self.dipole_ratio.sample(u, v), mu_view, medium.sigma_s, medium.sigma_s_mean_cosine)
+    }
+}
+
+/// B/A per channel, clamped to [−3, 3]; 0 where A = 0.
+fn dipole_ratio(a: Spectrum, b: Spectrum) -> Spectrum {
+    let f = |a: f64, b: f64| if a > 0.0 { (b / a).clamp(-3.0, 3.0) } else { 0.0 };
+    Spectrum::new(f(a.x, b.x), f(a.y, b.y), f(a.z, b.z))
+}
+
+/// What lights the ground in a ray's L_n: E_{n−1}.
+#[derive(Clone, Copy)]
+enum GroundLight<'a> {
+    /// The sun's direct irradiance, E_0.
+    Direct,
+    /// An order's irradiance table (ground-irradiance layout).
+    Table(&'a [Spectrum]),
+}
+
+impl ScatteringOrders {
+    pub fn build(atmosphere: &Atmosphere, albedo: Spectrum, tables: &AtmosphereTables) -> Self {
+        let (w, h) = (MULTIPLE_SCATTERING_LUT_WIDTH, MULTIPLE_SCATTERING_LUT_HEIGHT);
+        // L_1: G_2 from the sunlight scattered once and the direct light the ground reflects.
+        let mut g = gather_order(atmosphere, tables, albedo, OrderSource::Sun, GroundLight::Direct);
+        let mut e_previous = ground_order(atmosphere, tables, OrderSource::Sun);
+        let mut psi = vec![(Spectrum::ZERO, Spectrum::ZERO); w * h];
+        let mut e_sky = e_previous.clone();
+        let mut mean_sum_previous = Spectrum::ZERO;
+        let mut e_last = Vec::new();
+        let add = |psi: &mut [(Spectrum, Spectrum)], g: &OrderTable, weight: Spectrum| {
+            for (k, p) in psi.iter_mut().enumerate() {
+                let (a, b) = g.texel(k);
+                p.0 += a * weight;
+                p.1 += b * weight;
+            }
+        };
+        let mean_sum = |g: &OrderTable| (0..w * h).fold(Spectrum::ZERO, |s, k| s + g.texel(k).0);
+        for _ in 2..=SCATTERING_ORDERS {
+            // State: g = G_n, e_previous = E_{n−1}.
+            add(&mut psi, &g, Spectrum::ONE);
+            e_last = ground_order(atmosphere, tables, OrderSource::Order(&g));
+            let g_next =
+                gather_order(atmosphere, tables, albedo, OrderSource::Order(&g), GroundLight::Table(&e_previous));
+            mean_sum_previous = mean_sum(&g);
+            for (s, e) in e_sky.iter_mut().zip(&e_last) {
+                *s += *e;
+            }
+            g = g_next;
+            e_previous = e_last.clone();
+        }
+        // The tail: G_{K+1} (not yet added) and everything after it, and E_{K+1} onward.
+        let rho = (mean_sum(&g) / mean_sum_previous.max(Spectrum::splat(f64::MIN_POSITIVE)))
+            .min(Spectrum::splat(MAX_ORDER_RATIO));
+        let tail = Spectrum::ONE / (Spectrum::ONE - rho);
+        add(&mut psi, &g, tail);
+        for (s, e) in e_sky.iter_mut().zip(&e_last) {
+            *s += *e * rho * tail;
+        }
+        Self { psi: OrderTable::from_sums(w, h, &psi), ground_irradiance: e_sky }
+    }
+}
+
+/// The largest ratio of successive orders the tail's series accepts: an atmosphere that keeps
+/// all but 0.1 % of its light per order (it cannot keep it all: light escapes at the top).
+pub const MAX_ORDER_RATIO: f64 = 0.999;
+
+/// The source of the rays of one order.
+#[derive(Clone, Copy)]
+enum OrderSource<'a> {
+    /// Sunlight scattered once (true phase functions): L_1.
+    Sun,
+    /// Order n's light around each point, scattered on (`OrderTable::source`): L_n.
+    Order(&'a OrderTable),
+}
+
+/// Order n+1's light over the MS LUT's (r, μ_s) layout: the mean A = (1/4π) ∫_4π L_n dω and the
+/// vertical dipole B = (3/4π) ∫_4π L_n μ dω of L_n around each point.
+fn gather_order(
+    atmosphere: &Atmosphere,
+    tables: &AtmosphereTables,
+    albedo: Spectrum,
+    source: OrderSource,
+    ground: GroundLight,
+) -> OrderTable {
+    use rayon::prelude::*;
+    let (rb, rt) = (atmosphere.bottom_radius, atmosphere.top_radius);
+    let (w, h) = (MULTIPLE_SCATTERING_LUT_WIDTH, MULTIPLE_SCATTERING_LUT_HEIGHT);
+    let sums: Vec<(Spectrum, Spectrum)> = (0..w * h).into_par_iter().map(|k| {
+        let (u, v) = (((k % w) as f64 + 0.5) / w as f64, ((k / w) as f64 + 0.5) / h as f64);
+        let (r, mu_s) = r_mu_s_from_multiple_scattering_uv(rb, rt, u, v);
+        let x = Position::new(0.0, 0.0, inside_shell(r, rb, rt));
+        let omega_s = Direction::new((1.0 - mu_s * mu_s).max(0.0).sqrt(), 0.0, mu_s);
+        // The sun lies in the xz plane, so the field is mirror-symmetric in φ ↦ −φ: integrate
+        // φ over [0, π] and double each weight.
+        let d_omega = 4.0 * PI / (MS_SPHERE_MU_SAMPLES * 2 * MS_SPHERE_PHI_SAMPLES) as f64 * 2.0;
+        let (mut mean, mut dipole) = (Spectrum::ZERO, Spectrum::ZERO);
+        for i in 0..MS_SPHERE_MU_SAMPLES {
+            let mu = 1.0 - 2.0 * (i as f64 + 0.5) / MS_SPHERE_MU_SAMPLES as f64;
+            let sin_theta = (1.0 - mu * mu).sqrt();
+            for j in 0..MS_SPHERE_PHI_SAMPLES {
+                let phi = PI * (j as f64 + 0.5) / MS_SPHERE_PHI_SAMPLES as f64;
+                let omega = Direction::new(sin_theta * phi.cos(), sin_theta * phi.sin(), mu);
+                let l = order_radiance(atmosphere, tables, albedo, x, omega, omega_s, source, ground);
+                mean += l * (P_U * d_omega);
+                dipole += l * (3.0 * P_U * mu * d_omega);
+            }
+        }
+        (mean, dipole)
+    }).collect();
+    OrderTable::from_sums(w, h, &sums)
+}
+
+/// L_n(x, ω): the order's source marched along ω, and the ground it reaches lit by E_{n−1}.
+#[allow(clippy::too_many_arguments)]
+fn order_radiance(
+    atmosphere: &Atmosphere,
+    tables: &AtmosphereTables,
+    albedo: Spectrum,
+    x: Position,
+    omega: Direction,
+    omega_s: Direction,
+    source: OrderSource,
+    ground: GroundLight,
+) -> Spectrum {
+    let (ray_source, phase) = match source {
+        OrderSource::Sun => (RaySource::Sun, atmosphere.phase_values(omega.dot(omega_s))),
+        // The order's source is per unit σ_s (`OrderTable::source`): `sample`'s σ_s p is unused.
+        OrderSource::Order(order) => (RaySource::Order(order), vec![Spectrum::ONE; atmosphere.constituents.len()]),
+    };
+    let (mut l, throughput, hit) = march_planet_ray(atmosphere, tables, x, omega, omega_s, &phase, ray_source);
+    if let Some(g) = hit {
+        let mu_g = g.dot(omega_s) / g.length();
+        let e = match ground {
+            GroundLight::Direct => tables.ground_direct_irradiance(mu_g),
+            GroundLight::Table(e) => sample_mu_s_log_table(e, mu_g),
+        };
+        l += throughput * e * albedo / PI;
+    }
+    l
+}
+
+/// E_n(μ_s) = ∫_up L_n μ dω at the ground, per texel of the ground-irradiance layout. Upward
+/// rays from the ground never meet it again, so only the air's source counts.
+fn ground_order(atmosphere: &Atmosphere, tables: &AtmosphereTables, source: OrderSource) -> Vec<Spectrum> {
+    use rayon::prelude::*;
+    let (rb, rt) = (atmosphere.bottom_radius, atmosphere.top_radius);
+    let x = Position::new(0.0, 0.0, inside_shell(rb, rb, rt));
+    (0..GROUND_IRRADIANCE_SIZE)
+        .into_par_iter()
+        .map(|k| {
+            let mu_s = ground_irradiance_mu_s(k);
+            let omega_s = Direction::new((1.0 - mu_s * mu_s).max(0.0).sqrt(), 0.0, mu_s);
+            hemisphere_irradiance(|omega| {
+                order_radiance(atmosphere, tables, Spectrum::ZERO, x, omega, omega_s, source, GroundLight::Direct)
+            })
+        })
+        .collect()
+}
+
+/// ∫_up L(ω) μ dω by the ground-irradiance quadrature: zenith bands uniform in μ over (0, 1]
+/// (dω = dμ dφ) × azimuths over the half-range [0, π], doubled by the solar-plane symmetry.
+fn hemisphere_irradiance(mut radiance: impl FnMut(Direction) -> Spectrum) -> Spectrum {
+    let d_mu = 1.0 / GROUND_IRRADIANCE_MU_SAMPLES as f64;
+    let d_phi = PI / GROUND_IRRADIANCE_PHI_SAMPLES as f64;
+    let mut e = Spectrum::ZERO;
+    for i in 0..GROUND_IRRADIANCE_MU_SAMPLES {
+        let mu = (i as f64 + 0.5) * d_mu;
+        let sin_theta = (1.0 - mu * mu).sqrt();
+        for j in 0..GROUND_IRRADIANCE_PHI_SAMPLES {
+            let phi = (j as f64 + 0.5) * d_phi;
+            let omega = Direction::new(sin_theta * phi.cos(), sin_theta * phi.sin(), mu);
+            e += radiance(omega) * (mu * d_mu * d_phi * 2.0);
+        }
+    }
+    e
 }
 
 /// The smallest value the logarithmic tables hold: their zero. 1e-30 is far below any radiance
@@ -284,19 +584,27 @@ pub fn integrate_step(source: Spectrum, sigma_t: Spectrum, step_transmittance: S
     )
 }
 
-/// Shared by the MS, ground-irradiance and ground-return integrals: march a ray of the
-/// planet-only model (sun at zenith cosine along `omega_s`) and return (scattered radiance,
-/// ∫ σ_s T dt, T to the end, ground point or None). Without `tables` no sunlight is gathered
-/// (the radiance is 0); `with_psi` adds σ_s Ψ_ms.
+/// What a planet ray gathers along its way.
+#[derive(Clone, Copy)]
+enum RaySource<'a> {
+    /// Sunlight scattered once, with the phase values given to the march.
+    Sun,
+    /// An order's light around each point, scattered toward the ray's origin.
+    Order(&'a OrderTable),
+}
+
+/// One ray of an order's integrals in the planet-only model (the sun along `omega_s`): march
+/// `source` along ω from x to the top or the ground, and return (the radiance gathered, T to the
+/// end, the ground point or None). `phase` holds each constituent's phase value for `Sun`.
 fn march_planet_ray(
     atmosphere: &Atmosphere,
-    tables: Option<&AtmosphereTables>,
+    tables: &AtmosphereTables,
     x: Position,
     omega: Direction,
     omega_s: Direction,
-    phase: Option<&[Spectrum]>,
-    with_psi: bool,
-) -> (Spectrum, Spectrum, Spectrum, Option<Position>) {
+    phase: &[Spectrum],
+    source: RaySource,
+) -> (Spectrum, Spectrum, Option<Position>) {
     let (rb, rt) = (atmosphere.bottom_radius, atmosphere.top_radius);
     let r = x.length();
     let mu = x.dot(omega) / r;
@@ -307,196 +615,22 @@ fn march_planet_ray(
         crate::lut::distance_to_top_atmosphere_boundary(rt, r, mu)
     };
     let mut radiance = Spectrum::ZERO;
-    let mut transfer = Spectrum::ZERO;
     let mut throughput = Spectrum::ONE;
-    let isotropic = [Spectrum::splat(P_U); MAX_CONSTITUENTS];
-    let phase = phase.unwrap_or(&isotropic[..atmosphere.constituents.len().min(MAX_CONSTITUENTS)]);
     march_steps(x, omega, t_max, MS_MARCH_STEPS, |t, dt| {
         let p = x + omega * t;
         let r_p = p.length();
         let medium = atmosphere.sample(r_p - rb, phase);
         let mu_s = p.dot(omega_s) / r_p;
-        let mut source = Spectrum::ZERO;
-        if let Some(tables) = tables {
-            source += medium.sigma_s_phase * tables.transmittance_to_top(r_p, mu_s);
-            if with_psi {
-                source += medium.sigma_s * tables.multiple_scattering(r_p, mu_s);
-            }
-        }
+        let source = match source {
+            RaySource::Sun => medium.sigma_s_phase * tables.transmittance_to_top(r_p, mu_s),
+            // Toward x the light travels along −ω: a viewer at x looks along ω.
+            RaySource::Order(order) => order.source(rb, rt, r_p, mu_s, p.dot(omega) / r_p, &medium),
+        };
         let step = beer_lambert(medium.sigma_t * dt);
         radiance += throughput * integrate_step(source, medium.sigma_t, step, dt);
-        transfer += throughput * integrate_step(medium.sigma_s, medium.sigma_t, step, dt);
         throughput *= step;
     });
-    (radiance, transfer, throughput, hits_ground.then(|| x + omega * t_max))
-}
-
-/// Ψ_ms over (r, μ_s), with the ground lit by the sun and by `tables.ground_irradiance`.
-pub fn build_multiple_scattering_lut(atmosphere: &Atmosphere, albedo: Spectrum, tables: &AtmosphereTables) -> Table2 {
-    let (rb, rt) = (atmosphere.bottom_radius, atmosphere.top_radius);
-    Table2::from_fn(MULTIPLE_SCATTERING_LUT_WIDTH, MULTIPLE_SCATTERING_LUT_HEIGHT, |u, v| {
-        let (r, mu_s) = r_mu_s_from_multiple_scattering_uv(rb, rt, u, v);
-        let x = Position::new(0.0, 0.0, inside_shell(r, rb, rt));
-        let omega_s = Direction::new((1.0 - mu_s * mu_s).max(0.0).sqrt(), 0.0, mu_s);
-        // The sun lies in the xz plane, so the field is mirror-symmetric in φ ↦ −φ: integrate
-        // φ over [0, π] and double each weight.
-        let d_omega = 4.0 * PI / (MS_SPHERE_MU_SAMPLES * 2 * MS_SPHERE_PHI_SAMPLES) as f64 * 2.0;
-        let mut l_2nd = Spectrum::ZERO;
-        let mut f_ms = Spectrum::ZERO;
-        for i in 0..MS_SPHERE_MU_SAMPLES {
-            let mu = 1.0 - 2.0 * (i as f64 + 0.5) / MS_SPHERE_MU_SAMPLES as f64;
-            let sin_theta = (1.0 - mu * mu).sqrt();
-            for j in 0..MS_SPHERE_PHI_SAMPLES {
-                let phi = PI * (j as f64 + 0.5) / MS_SPHERE_PHI_SAMPLES as f64;
-                let omega = Direction::new(sin_theta * phi.cos(), sin_theta * phi.sin(), mu);
-                let (mut l, transfer, throughput, ground) =
-                    march_planet_ray(atmosphere, Some(tables), x, omega, omega_s, None, false);
-                if let Some(g) = ground {
-                    let mu_g = g.dot(omega_s) / g.length();
-                    let direct = tables.transmittance_to_top(rb, mu_g) * mu_g.max(0.0);
-                    let e_ground = direct + tables.ground_sky_irradiance(mu_g);
-                    l += throughput * e_ground * albedo / PI;
-                }
-                l_2nd += l * (P_U * d_omega);
-                f_ms += transfer * (P_U * d_omega);
-            }
-        }
-        let series = |f: f64| 1.0 / (1.0 - f.min(0.999));
-        log_for_table(l_2nd * Spectrum::new(series(f_ms.x), series(f_ms.y), series(f_ms.z)))
-    })
-}
-
-/// E_sky = E_g − T_sun μ_s with E_g = (T_sun μ_s⁺ + E_atm)/(1 − a S̄): the sky's light on the
-/// ground including every ground–sky interreflection, from the black-ground sky irradiance
-/// `sky` (per texel of the ground-irradiance table).
-pub fn ground_sky_irradiance_with_returns(
-    tables: &AtmosphereTables,
-    sky: &[Spectrum],
-    albedo: Spectrum,
-) -> Vec<Spectrum> {
-    let n = sky.len();
-    // a S̄ < 1 for any albedo ≤ 1 and S̄ < 1; the floor only guards a degenerate input.
-    let returns = Spectrum::ONE / (Spectrum::ONE - albedo * tables.ground_return).max(Spectrum::splat(1e-3));
-    sky.iter()
-        .enumerate()
-        .map(|(k, e_atm)| {
-            let mu_s = 2.0 * (k as f64 + 0.5) / n as f64 - 1.0;
-            let direct = tables.transmittance_to_top(tables.bottom_radius, mu_s) * mu_s.max(0.0);
-            (direct + *e_atm) * returns - direct
-        })
-        .collect()
-}
-
-/// Radii of the `ground_return` integral, crowded quadratically toward the ground where the air
-/// is densest.
-pub const GROUND_RETURN_RADII: usize = 64;
-/// Zenith bands of the `ground_return` integrals (the field is symmetric about the vertical).
-pub const GROUND_RETURN_MU_SAMPLES: usize = 32;
-
-/// S̄: the downward irradiance at the ground, every order, produced by the atmosphere from a
-/// Lambertian ground of unit exitance (radiance 1/π), in the approximation of Hillaire's LUT
-/// (isotropic scattering of the light from the ground, higher orders summed as
-/// 1/(1 − f_ms)). Per unit exitance. units: 1.
-///
-/// With Ψ_g(r) = [∫_4π T(x, g) (1/π) p_u dω] / (1 − f_ms(r)) the multiply scattered radiance a
-/// unit σ_s path at radius r sends in any direction, S̄ = ∫_up μ ∫ T σ_s Ψ_g dt dω from the
-/// ground. The ground's light is the same in every azimuth, so both integrals run over μ only.
-pub fn ground_return(atmosphere: &Atmosphere) -> Spectrum {
-    let (rb, rt) = (atmosphere.bottom_radius, atmosphere.top_radius);
-    let n_r = GROUND_RETURN_RADII;
-    let radius = |k: usize| rb + (rt - rb) * (k as f64 / (n_r - 1) as f64).powi(2);
-    let n_mu = GROUND_RETURN_MU_SAMPLES;
-    // Ψ_g at each radius: the sphere in 2 n_mu bands of equal solid angle.
-    let psi_g: Vec<Spectrum> = (0..n_r)
-        .map(|k| {
-            let x = Position::new(0.0, 0.0, inside_shell(radius(k), rb, rt));
-            let d_omega = 4.0 * PI / (2 * n_mu) as f64;
-            let (mut first, mut f_ms) = (Spectrum::ZERO, Spectrum::ZERO);
-            for i in 0..2 * n_mu {
-                let mu = 1.0 - 2.0 * (i as f64 + 0.5) / (2 * n_mu) as f64;
-                let omega = Direction::new((1.0 - mu * mu).sqrt(), 0.0, mu);
-                let (_, transfer, throughput, ground) =
-                    march_planet_ray(atmosphere, None, x, omega, Direction::Z, None, false);
-                if ground.is_some() {
-                    first += throughput * (P_U * d_omega / PI);
-                }
-                f_ms += transfer * (P_U * d_omega);
-            }
-            let series = |f: f64| 1.0 / (1.0 - f.min(0.999));
-            first * Spectrum::new(series(f_ms.x), series(f_ms.y), series(f_ms.z))
-        })
-        .collect();
-    let psi_at = |r: Length| {
-        let x = ((r - rb) / (rt - rb)).clamp(0.0, 1.0).sqrt() * (n_r - 1) as f64;
-        let i = (x.floor() as usize).min(n_r - 2);
-        let f = x - i as f64;
-        psi_g[i] * (1.0 - f) + psi_g[i + 1] * f
-    };
-    // Upward rays from the ground, uniform in μ: dω = 2π dμ.
-    let x = Position::new(0.0, 0.0, inside_shell(rb, rb, rt));
-    let d_mu = 1.0 / n_mu as f64;
-    // Phase values of 1 make `sample`'s σ_s p the plain σ_s.
-    let unit_phase = vec![Spectrum::ONE; atmosphere.constituents.len()];
-    let mut s_bar = Spectrum::ZERO;
-    for i in 0..n_mu {
-        let mu = (i as f64 + 0.5) * d_mu;
-        let omega = Direction::new((1.0 - mu * mu).sqrt(), 0.0, mu);
-        let t_max = crate::lut::distance_to_top_atmosphere_boundary(rt, x.length(), mu);
-        let (mut radiance, mut throughput) = (Spectrum::ZERO, Spectrum::ONE);
-        march_steps(x, omega, t_max, MS_MARCH_STEPS, |t, dt| {
-            let r_p = (x + omega * t).length();
-            let medium = atmosphere.sample(r_p - rb, &unit_phase);
-            let step = beer_lambert(medium.sigma_t * dt);
-            radiance += throughput * integrate_step(medium.sigma_s * psi_at(r_p), medium.sigma_t, step, dt);
-            throughput *= step;
-        });
-        s_bar += radiance * (2.0 * PI * mu * d_mu);
-    }
-    s_bar
-}
-
-/// E_sky(μ_s)/E_sun at the ground: ∫ L_sky cos θ dω over the upper hemisphere, with single
-/// scattering (true phase functions) plus σ_s Ψ_ms.
-pub fn build_ground_irradiance(
-    atmosphere: &Atmosphere,
-    tables: &AtmosphereTables,
-    with_multiple_scattering: bool,
-) -> Vec<Spectrum> {
-    use rayon::prelude::*;
-    let (rb, rt) = (atmosphere.bottom_radius, atmosphere.top_radius);
-    let x = Position::new(0.0, 0.0, inside_shell(rb, rb, rt));
-    (0..GROUND_IRRADIANCE_SIZE)
-        .into_par_iter()
-        .map(|k| {
-            let mu_s = 2.0 * (k as f64 + 0.5) / GROUND_IRRADIANCE_SIZE as f64 - 1.0;
-            let omega_s = Direction::new((1.0 - mu_s * mu_s).max(0.0).sqrt(), 0.0, mu_s);
-            let mut e = Spectrum::ZERO;
-            // Uniform in μ over (0, 1]: dω = dμ dφ; the azimuth half-range [0, π] is doubled by
-            // the solar-plane symmetry.
-            let d_mu = 1.0 / GROUND_IRRADIANCE_MU_SAMPLES as f64;
-            let d_phi = PI / GROUND_IRRADIANCE_PHI_SAMPLES as f64;
-            for i in 0..GROUND_IRRADIANCE_MU_SAMPLES {
-                let mu = (i as f64 + 0.5) * d_mu;
-                let sin_theta = (1.0 - mu * mu).sqrt();
-                for j in 0..GROUND_IRRADIANCE_PHI_SAMPLES {
-                    let phi = (j as f64 + 0.5) * d_phi;
-                    let omega = Direction::new(sin_theta * phi.cos(), sin_theta * phi.sin(), mu);
-                    let phase = atmosphere.phase_values(omega.dot(omega_s));
-                    let (l, _, _, _) = march_planet_ray(
-                        atmosphere,
-                        Some(tables),
-                        x,
-                        omega,
-                        omega_s,
-                        Some(&phase),
-                        with_multiple_scattering,
-                    );
-                    e += l * (mu * d_mu * d_phi * 2.0);
-                }
-            }
-            e
-        })
-        .collect()
+    (radiance, throughput, hits_ground.then(|| x + omega * t_max))
 }
 
 #[cfg(test)]

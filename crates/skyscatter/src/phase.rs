@@ -64,6 +64,19 @@ impl PhaseFunction {
         }
     }
 
+    /// The mean cosine of the scattering angle, ḡ = ∫ P(ν) ν dω, per channel: the share of a
+    /// dipole (a + b·μ) in the incident light that survives one scattering. 0 for the
+    /// symmetric phases; g for Henyey–Greenstein; 3g(4 + g²)/(5(2 + g²)) for Cornette–Shanks
+    /// (its moments, Cornette & Shanks 1992). units: 1.
+    pub fn mean_cosine(&self) -> Spectrum {
+        let cornette_shanks = |g: f64| 3.0 * g * (4.0 + g * g) / (5.0 * (2.0 + g * g));
+        match self {
+            PhaseFunction::Isotropic | PhaseFunction::Rayleigh => Spectrum::ZERO,
+            PhaseFunction::HenyeyGreenstein { g } => *g,
+            PhaseFunction::CornetteShanks { g } => Spectrum::new(cornette_shanks(g.x), cornette_shanks(g.y), cornette_shanks(g.z)),
+        }
+    }
+
     /// The asymmetry parameters, if any, for validation.
     pub fn asymmetry(&self) -> Option<Spectrum> {
         match self {
@@ -124,6 +137,23 @@ mod tests {
         }
         // At g = 0 it is exactly the Rayleigh function.
         assert!((cornette_shanks_phase(0.0, 0.3) - rayleigh_phase(0.3)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn mean_cosine_is_the_first_moment() {
+        // Simpson with 200 000 panels as above: 1e-7 of round-off and truncation.
+        for phase in [
+            PhaseFunction::Isotropic,
+            PhaseFunction::Rayleigh,
+            PhaseFunction::HenyeyGreenstein { g: Spectrum::new(-0.4, 0.3, 0.8) },
+            PhaseFunction::CornetteShanks { g: Spectrum::new(-0.4, 0.3, 0.8) },
+        ] {
+            let g = phase.mean_cosine();
+            for c in 0..3 {
+                let moment = 2.0 * PI * simpson(|mu| mu * phase.evaluate(mu)[c], 200_000);
+                assert!((moment - g[c]).abs() < 1e-7, "{phase:?} channel {c}: ∫Pν dω = {moment}, mean_cosine {}", g[c]);
+            }
+        }
     }
 
     #[test]

@@ -343,7 +343,13 @@ impl Context {
                     }
                     MultipleScatteringMode::Lut => {
                         if let Some(tables) = own_tables {
-                            s += medium.sigma_s * tables.multiple_scattering(r, rel.dot(omega_s) / r) * others;
+                            s += tables.multiple_scattering_source(
+                                r,
+                                rel.dot(omega_s) / r,
+                                rel.dot(dir) / r,
+                                medium.sigma_s,
+                                medium.sigma_s_mean_cosine,
+                            ) * others;
                         }
                     }
                 }
