@@ -1,9 +1,8 @@
 //! `skyscatter bench`: ray-marcher throughput on 1 and 2 threads, and LUT build times.
 
 use crate::cli::BenchArgs;
-use skyscatter::multiple_scattering::{
-    build_ground_irradiance, build_multiple_scattering_lut, build_transmittance_lut, AtmosphereTables,
-};
+use skyscatter::lut::{MULTIPLE_SCATTERING_LUT_HEIGHT, MULTIPLE_SCATTERING_LUT_WIDTH};
+use skyscatter::multiple_scattering::{build_transmittance_lut, scattering_orders, AtmosphereTables, ScatteringOrders};
 use skyscatter::render::{CameraRig, Renderer};
 use skyscatter::scene::{CameraModel, RenderPath};
 use skyscatter::{presets, Context, Error};
@@ -45,8 +44,7 @@ pub fn run(a: BenchArgs) -> Result<(), Error> {
     let albedo = ctx.scene.bodies[0].albedo;
     let (transmittance, t_transmittance) = time(|| build_transmittance_lut(&atmosphere));
     let tables = ctx.tables[0].clone().expect("tables");
-    let (_, t_ms) = time(|| build_multiple_scattering_lut(&atmosphere, albedo, &tables));
-    let (_, t_ground) = time(|| build_ground_irradiance(&atmosphere, &tables, true));
+    let (_, t_orders) = time(|| ScatteringOrders::build(&atmosphere, albedo, &tables));
     let (_, t_all) = time(|| AtmosphereTables::build(&atmosphere, albedo));
     drop(transmittance);
     let one = march_rays_per_second(&ctx, a.rays, 1)?;
@@ -70,8 +68,7 @@ pub fn run(a: BenchArgs) -> Result<(), Error> {
                 "march_rays_per_second_1_thread": one,
                 "march_rays_per_second_2_threads": two,
                 "transmittance_lut_ms": t_transmittance * 1e3,
-                "multiple_scattering_lut_ms": t_ms * 1e3,
-                "ground_irradiance_ms": t_ground * 1e3,
+                "scattering_orders_ms": t_orders * 1e3,
                 "all_atmosphere_tables_ms": t_all * 1e3,
                 "sky_view_lut_ms": t_sky_view * 1e3,
                 "equirect_2048x1024_from_sky_view_ms": t_equirect * 1e3,
@@ -82,9 +79,12 @@ pub fn run(a: BenchArgs) -> Result<(), Error> {
         println!("  ray march, 1 thread      {:>12.0} rays/s", one);
         println!("  ray march, 2 threads     {:>12.0} rays/s  ({:.2}× one thread)", two, two / one);
         println!("  transmittance LUT        {:>9.1} ms  (256×64)", t_transmittance * 1e3);
-        println!("  multiple-scattering LUT  {:>9.1} ms  (32×32)", t_ms * 1e3);
-        println!("  ground sky irradiance    {:>9.1} ms  (64 μ_s)", t_ground * 1e3);
-        println!("  all atmosphere tables    {:>9.1} ms  (transmittance, sky, MS, sky again)", t_all * 1e3);
+        let orders = scattering_orders(&atmosphere);
+        println!(
+            "  scattering orders        {:>9.1} ms  ({orders} orders over {MULTIPLE_SCATTERING_LUT_WIDTH}×{MULTIPLE_SCATTERING_LUT_HEIGHT} and the ground)",
+            t_orders * 1e3
+        );
+        println!("  all atmosphere tables    {:>9.1} ms  (transmittance and the orders)", t_all * 1e3);
         println!("  sky-view LUT             {:>9.1} ms  (192×108, 32 steps)", t_sky_view * 1e3);
         println!("  2048×1024 equirect       {:>9.1} ms  (from the sky-view LUT)", t_equirect * 1e3);
     }

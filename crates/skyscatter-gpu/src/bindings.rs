@@ -13,6 +13,9 @@ pub enum Resource {
     MultipleScatteringLutOut,
     GroundIrradiance,
     GroundIrradianceOut,
+    /// Each scattering order's light and ground irradiance while the tables are built
+    /// (`scattering_orders.wgsl`).
+    ScatteringOrders,
     SkyViewLut,
     SkyViewLutOut,
     AerialInscattering,
@@ -65,6 +68,7 @@ pub const ALL_RESOURCES: &[Resource] = &[
     Resource::MultipleScatteringLutOut,
     Resource::GroundIrradiance,
     Resource::GroundIrradianceOut,
+    Resource::ScatteringOrders,
     Resource::SkyViewLut,
     Resource::SkyViewLutOut,
     Resource::AerialInscattering,
@@ -116,6 +120,7 @@ impl Resource {
             Resource::MultipleScatteringLutOut => "multiple_scattering_lut_out",
             Resource::GroundIrradiance => "ground_irradiance",
             Resource::GroundIrradianceOut => "ground_irradiance_out",
+            Resource::ScatteringOrders => "scattering_orders",
             Resource::SkyViewLut => "sky_view_lut",
             Resource::SkyViewLutOut => "sky_view_lut_out",
             Resource::AerialInscattering => "aerial_inscattering",
@@ -156,7 +161,9 @@ impl Resource {
                 format!(" {name}: texture_storage_2d_array<{lut}, write>")
             }
             Resource::GroundIrradiance => format!("<storage, read> {name}: array<vec4<f32>>"),
-            Resource::GroundIrradianceOut => format!("<storage, read_write> {name}: array<vec4<f32>>"),
+            Resource::GroundIrradianceOut | Resource::ScatteringOrders => {
+                format!("<storage, read_write> {name}: array<vec4<f32>>")
+            }
             Resource::SkyViewLut | Resource::ColorIn => format!(" {name}: texture_2d<f32>"),
             Resource::SkyViewLutOut => format!(" {name}: texture_storage_2d<{sky_view}, write>"),
             Resource::AerialInscattering | Resource::AerialTransmittance => format!(" {name}: texture_3d<f32>"),
@@ -218,7 +225,7 @@ impl Resource {
                 storage_texture(LUT_FORMAT, TextureViewDimension::D2Array)
             }
             Resource::GroundIrradiance | Resource::Rays => buffer(BufferBindingType::Storage { read_only: true }),
-            Resource::GroundIrradianceOut | Resource::RadianceOut => {
+            Resource::GroundIrradianceOut | Resource::RadianceOut | Resource::ScatteringOrders => {
                 buffer(BufferBindingType::Storage { read_only: false })
             }
             Resource::SkyViewLut => BindingType::Texture {

@@ -153,6 +153,22 @@ struct Frame {
     /// The scene's shape with every light path; passes proved sunlit use `shape.sunlit()`.
     shape: SceneShape,
     sunlight: Option<Sunlight>,
+    /// The scattering orders the tables sum (`scene_scattering_orders`).
+    scattering_orders: usize,
+}
+
+/// The orders every atmosphere's tables sum on the GPU: the most any of the scene's needs
+/// (`multiple_scattering::scattering_orders`), since one dispatch builds every body's layer.
+/// An atmosphere that needs fewer gets a few more orders than on the CPU: its series has
+/// settled by then, so they change its tables by less than 10⁻⁴.
+fn scene_scattering_orders(scene: &Scene) -> usize {
+    scene
+        .bodies
+        .iter()
+        .filter_map(|b| b.atmosphere.as_ref())
+        .map(skyscatter::multiple_scattering::scattering_orders)
+        .max()
+        .unwrap_or(skyscatter::multiple_scattering::MIN_SCATTERING_ORDERS)
 }
 
 /// The LUT path drawn by a render pass straight into a display target (`display_sky_view.wgsl`).
@@ -252,6 +268,13 @@ impl DisplayPass {
     }
 }
 
+/// The vec4s per body of the scattering orders' storage: two slots of an order (ln A and B/A
+/// per MS LUT texel), the sums of A and B, two slots of a ground order, and its sum (the layout
+/// `scattering_orders.wgsl` states).
+fn scattering_orders_stride() -> usize {
+    6 * MULTIPLE_SCATTERING_LUT_WIDTH * MULTIPLE_SCATTERING_LUT_HEIGHT + 3 * GROUND_IRRADIANCE_SIZE
+}
+
 /// The GPU renderer. See the module docs.
 pub struct SkyRenderer {
     device: wgpu::Device,
@@ -268,10 +291,12 @@ pub struct SkyRenderer {
     scene_buffer: wgpu::Buffer,
     transmittance: Table,
     multiple_scattering: Table,
-    /// Bound as the readable MS table while the MS pass writes the real one (see
-    /// `multiple_scattering_lut.wgsl`).
+    /// Bound as the readable MS table in the scattering orders' passes, one of which writes the
+    /// real one (`scattering_orders.wgsl`).
     multiple_scattering_placeholder: Table,
     ground_irradiance: wgpu::Buffer,
+    /// The scattering orders' working storage (`scattering_orders.wgsl`).
+    scattering_orders: wgpu::Buffer,
     sky_view: Table,
     linear_sampler: wgpu::Sampler,
     aerial_inscattering: Table,
@@ -348,7 +373,9 @@ impl SkyRenderer {
         let multiple_scattering = table(
             device,
             "multiple-scattering LUT",
-            extent(MULTIPLE_SCATTERING_LUT_WIDTH, MULTIPLE_SCATTERING_LUT_HEIGHT, layers),
+            // ln Ψ_ms over the top half, the dipole ratio over the bottom
+            // (`multiple_scattering_table.wgsl`).
+            extent(MULTIPLE_SCATTERING_LUT_WIDTH, 2 * MULTIPLE_SCATTERING_LUT_HEIGHT, layers),
             d2,
             array,
         );
@@ -395,6 +422,12 @@ impl SkyRenderer {
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
             mapped_at_creation: false,
         });
+        let scattering_orders = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("scattering orders"),
+            size: (MAX_BODIES * scattering_orders_stride() * 16) as u64,
+            usage: wgpu::BufferUsages::STORAGE,
+            mapped_at_creation: false,
+        });
         let mut renderer = Self {
             device: device.clone(),
             queue: queue.clone(),
@@ -409,6 +442,7 @@ impl SkyRenderer {
             multiple_scattering,
             multiple_scattering_placeholder,
             ground_irradiance,
+            scattering_orders,
             sky_view,
             linear_sampler,
             aerial_inscattering,
@@ -422,11 +456,11 @@ impl SkyRenderer {
             sky_view_current: std::sync::atomic::AtomicBool::new(false),
             environment: None,
         };
-        for pass in Pass::ATMOSPHERE_TABLES.into_iter().chain([Pass::SkyViewLut, Pass::AerialPerspectiveLut]) {
+        for pass in Pass::TABLE_PASSES.into_iter().chain([Pass::SkyViewLut, Pass::AerialPerspectiveLut]) {
             let group = renderer.bind_group(pass, &[]);
             renderer.table_groups.insert(pass, group);
         }
-        renderer.prepare_pipelines(SceneShape::GENERAL, &Pass::ATMOSPHERE_TABLES);
+        renderer.prepare_pipelines(SceneShape::GENERAL, &Pass::TABLE_PASSES);
         renderer
     }
 
@@ -434,7 +468,7 @@ impl SkyRenderer {
     /// shape constants, so one general pipeline serves every frame.
     fn pipeline_shape(pass: Pass, shape: SceneShape) -> SceneShape {
         match pass {
-            _ if Pass::ATMOSPHERE_TABLES.contains(&pass) => SceneShape::GENERAL,
+            _ if Pass::TABLE_PASSES.contains(&pass) => SceneShape::GENERAL,
             Pass::ApplyAerialPerspective => SceneShape::GENERAL,
             Pass::EnvironmentDownsample | Pass::EnvironmentPrefilter | Pass::EnvironmentSh => SceneShape::GENERAL,
             Pass::SkyViewLut | Pass::RadianceRays | Pass::EnvironmentSkyMarch => shape.any_camera(),
@@ -507,15 +541,14 @@ impl SkyRenderer {
             Resource::TransmittanceLut | Resource::TransmittanceLutOut => {
                 wgpu::BindingResource::TextureView(&self.transmittance.view)
             }
-            Resource::MultipleScatteringLut
-                if matches!(pass, Pass::MultipleScatteringLut | Pass::MultipleScatteringLutBlackGround) =>
-            {
+            Resource::MultipleScatteringLut if pass.is_scattering_order() => {
                 wgpu::BindingResource::TextureView(&self.multiple_scattering_placeholder.view)
             }
             Resource::MultipleScatteringLut | Resource::MultipleScatteringLutOut => {
                 wgpu::BindingResource::TextureView(&self.multiple_scattering.view)
             }
             Resource::GroundIrradiance | Resource::GroundIrradianceOut => self.ground_irradiance.as_entire_binding(),
+            Resource::ScatteringOrders => self.scattering_orders.as_entire_binding(),
             Resource::SkyViewLut | Resource::SkyViewLutOut => wgpu::BindingResource::TextureView(&self.sky_view.view),
             Resource::AerialInscattering | Resource::AerialInscatteringOut => {
                 wgpu::BindingResource::TextureView(&self.aerial_inscattering.view)
@@ -581,7 +614,13 @@ impl SkyRenderer {
             if path == Path::Lut && self.specialise { Sunlight::of(scene, lights, rig.position) } else { None };
         uniforms.sky_view_exact_from_column =
             sunlight.map_or(0, |s| s.sky_view_exact_from_column(SKY_VIEW_LUT_WIDTH as u32));
-        let frame = Frame { uniforms, path, shape: SceneShape::of(scene, rig.model), sunlight };
+        let frame = Frame {
+            uniforms,
+            path,
+            shape: SceneShape::of(scene, rig.model),
+            sunlight,
+            scattering_orders: scene_scattering_orders(scene),
+        };
         self.queue.write_buffer(&self.scene_buffer, 0, bytemuck::bytes_of(&uniforms));
         if self.frame.is_none_or(|old| !same_sky_view(&old, &frame)) {
             self.sky_view_current.store(false, std::sync::atomic::Ordering::Relaxed);
@@ -699,7 +738,13 @@ impl SkyRenderer {
         uniforms.ray_count = ray_count;
         let shape = SceneShape::of(scene, rig.model);
         self.queue.write_buffer(&self.scene_buffer, 0, bytemuck::bytes_of(&uniforms));
-        self.frame = Some(Frame { uniforms, path: Path::RayMarch, shape, sunlight: None });
+        self.frame = Some(Frame {
+            uniforms,
+            path: Path::RayMarch,
+            shape,
+            sunlight: None,
+            scattering_orders: scene_scattering_orders(scene),
+        });
         self.sky_view_current.store(false, std::sync::atomic::Ordering::Relaxed);
         self.prepare_pipelines(shape, &[Pass::RadianceRays]);
         Ok(())
@@ -717,7 +762,7 @@ impl SkyRenderer {
 
     /// The passes `record` records for the prepared frame, in order.
     pub fn passes(&self) -> Vec<Pass> {
-        let mut passes = Pass::ATMOSPHERE_TABLES.to_vec();
+        let mut passes = Pass::atmosphere_tables(self.frame().scattering_orders);
         match self.path() {
             Some(Path::Lut) => passes.extend([Pass::SkyViewLut, Pass::AerialPerspectiveLut, Pass::RenderSkyView]),
             _ => passes.push(Pass::RenderMarch),
@@ -733,9 +778,14 @@ impl SkyRenderer {
             Pass::TransmittanceLut => {
                 ((TRANSMITTANCE_LUT_WIDTH as u32).div_ceil(g), (TRANSMITTANCE_LUT_HEIGHT as u32).div_ceil(g), bodies)
             }
-            Pass::GroundIrradianceMultiple => (GROUND_IRRADIANCE_SIZE as u32, bodies, 1),
-            Pass::MultipleScatteringLut | Pass::MultipleScatteringLutBlackGround => {
+            Pass::FirstGroundOrder | Pass::GroundOrderEven | Pass::GroundOrderOdd => {
+                (GROUND_IRRADIANCE_SIZE as u32, bodies, 1)
+            }
+            Pass::FirstScatteringOrder | Pass::ScatteringOrderEven | Pass::ScatteringOrderOdd => {
                 (MULTIPLE_SCATTERING_LUT_WIDTH as u32, MULTIPLE_SCATTERING_LUT_HEIGHT as u32, bodies)
+            }
+            Pass::FinishScatteringOrdersEven | Pass::FinishScatteringOrdersOdd => {
+                (1, MULTIPLE_SCATTERING_LUT_HEIGHT as u32, bodies)
             }
             Pass::SkyViewLut => ((SKY_VIEW_LUT_WIDTH as u32).div_ceil(g), (SKY_VIEW_LUT_HEIGHT as u32).div_ceil(g), 1),
             Pass::AerialPerspectiveLut => (AERIAL_PERSPECTIVE_SIZE.div_ceil(g), AERIAL_PERSPECTIVE_SIZE.div_ceil(g), 1),
@@ -901,7 +951,7 @@ impl SkyRenderer {
         out: &wgpu::Buffer,
     ) {
         let frame = *self.frame();
-        for pass in Pass::ATMOSPHERE_TABLES {
+        for pass in Pass::atmosphere_tables(frame.scattering_orders) {
             self.dispatch(encoder, pass, &self.table_groups[&pass], self.workgroups(pass, &frame), None);
         }
         let group = self.bind_group(

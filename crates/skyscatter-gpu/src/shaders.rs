@@ -63,8 +63,7 @@ pub const MODULES: &[Module] = &[
     module!("environment_map", ["geometry"], []),
     // Passes.
     module!("transmittance_lut", ["transmittance", "lut"], [Scene]),
-    module!("ground_irradiance", ["multiple_scattering"], [Scene]),
-    module!("multiple_scattering_lut", ["multiple_scattering", "ground_irradiance_table"], [Scene]),
+    module!("scattering_orders", ["multiple_scattering"], [Scene, ScatteringOrders]),
     module!("sky_view_lut", ["scattering", "lut"], [Scene]),
     module!("aerial_perspective_lut", ["scattering", "camera"], [Scene]),
     module!("render_sky_view", ["sky_view", "camera"], [Scene]),
@@ -134,9 +133,20 @@ pub fn assemble(name: &str, outputs: &[Resource], output_format: wgpu::TextureFo
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Pass {
     TransmittanceLut,
-    MultipleScatteringLutBlackGround,
-    MultipleScatteringLut,
-    GroundIrradianceMultiple,
+    /// L_1: the second order's light from the sun and the direct beam on the ground.
+    FirstScatteringOrder,
+    /// E_1: the sun's light scattered once onto the ground.
+    FirstGroundOrder,
+    /// E_n from order n, n even / odd.
+    GroundOrderEven,
+    GroundOrderOdd,
+    /// Order n + 1 from order n and E_{n−1}, n even / odd.
+    ScatteringOrderEven,
+    ScatteringOrderOdd,
+    /// The series' tail, Ψ_ms with its dipole and the ground's sky irradiance, after an even /
+    /// odd number of orders.
+    FinishScatteringOrdersEven,
+    FinishScatteringOrdersOdd,
     SkyViewLut,
     AerialPerspectiveLut,
     RenderSkyView,
@@ -151,15 +161,39 @@ pub enum Pass {
 }
 
 impl Pass {
-    /// The tables of one atmosphere, in the order `AtmosphereTables::build` computes them: the
-    /// MS LUT over a black ground, the ground's sky irradiance from it with every ground–sky
-    /// return, then the MS LUT with the ground lit by sun and sky.
-    pub const ATMOSPHERE_TABLES: [Pass; 4] = [
+    /// The passes that build the atmosphere tables, each once.
+    pub const TABLE_PASSES: [Pass; 9] = [
         Pass::TransmittanceLut,
-        Pass::MultipleScatteringLutBlackGround,
-        Pass::GroundIrradianceMultiple,
-        Pass::MultipleScatteringLut,
+        Pass::FirstScatteringOrder,
+        Pass::FirstGroundOrder,
+        Pass::GroundOrderEven,
+        Pass::GroundOrderOdd,
+        Pass::ScatteringOrderEven,
+        Pass::ScatteringOrderOdd,
+        Pass::FinishScatteringOrdersEven,
+        Pass::FinishScatteringOrdersOdd,
     ];
+
+    /// The tables of one atmosphere in the order `AtmosphereTables::build` computes them: the
+    /// transmittance, the first order, orders 2 … `orders` (each its ground irradiance, then the
+    /// next order), and the sum with its tail (`ScatteringOrders`).
+    pub fn atmosphere_tables(orders: usize) -> Vec<Pass> {
+        let mut passes = vec![Pass::TransmittanceLut, Pass::FirstScatteringOrder, Pass::FirstGroundOrder];
+        for n in 2..=orders {
+            passes.extend(if n % 2 == 0 {
+                [Pass::GroundOrderEven, Pass::ScatteringOrderEven]
+            } else {
+                [Pass::GroundOrderOdd, Pass::ScatteringOrderOdd]
+            });
+        }
+        passes.push(if orders % 2 == 0 { Pass::FinishScatteringOrdersEven } else { Pass::FinishScatteringOrdersOdd });
+        passes
+    }
+
+    /// Whether the pass is one of the scattering orders' (`scattering_orders.wgsl`).
+    pub fn is_scattering_order(self) -> bool {
+        Self::TABLE_PASSES.contains(&self) && self != Pass::TransmittanceLut
+    }
 
     /// The passes of `record_environment`.
     pub const ENVIRONMENT: [Pass; 5] = [
@@ -170,11 +204,16 @@ impl Pass {
         Pass::EnvironmentSh,
     ];
 
-    pub const ALL: [Pass; 15] = [
+    pub const ALL: [Pass; 20] = [
         Pass::TransmittanceLut,
-        Pass::MultipleScatteringLutBlackGround,
-        Pass::GroundIrradianceMultiple,
-        Pass::MultipleScatteringLut,
+        Pass::FirstScatteringOrder,
+        Pass::FirstGroundOrder,
+        Pass::GroundOrderEven,
+        Pass::GroundOrderOdd,
+        Pass::ScatteringOrderEven,
+        Pass::ScatteringOrderOdd,
+        Pass::FinishScatteringOrdersEven,
+        Pass::FinishScatteringOrdersOdd,
         Pass::SkyViewLut,
         Pass::AerialPerspectiveLut,
         Pass::RenderSkyView,
@@ -191,8 +230,14 @@ impl Pass {
     pub fn module(self) -> &'static str {
         match self {
             Pass::TransmittanceLut => "transmittance_lut",
-            Pass::GroundIrradianceMultiple => "ground_irradiance",
-            Pass::MultipleScatteringLut | Pass::MultipleScatteringLutBlackGround => "multiple_scattering_lut",
+            Pass::FirstScatteringOrder
+            | Pass::FirstGroundOrder
+            | Pass::GroundOrderEven
+            | Pass::GroundOrderOdd
+            | Pass::ScatteringOrderEven
+            | Pass::ScatteringOrderOdd
+            | Pass::FinishScatteringOrdersEven
+            | Pass::FinishScatteringOrdersOdd => "scattering_orders",
             Pass::SkyViewLut => "sky_view_lut",
             Pass::AerialPerspectiveLut => "aerial_perspective_lut",
             Pass::RenderSkyView => "render_sky_view",
@@ -210,9 +255,14 @@ impl Pass {
     pub fn entry_point(self) -> &'static str {
         match self {
             Pass::TransmittanceLut => "build_transmittance_lut",
-            Pass::GroundIrradianceMultiple => "build_ground_irradiance",
-            Pass::MultipleScatteringLut => "build_multiple_scattering_lut",
-            Pass::MultipleScatteringLutBlackGround => "build_multiple_scattering_lut_black_ground",
+            Pass::FirstScatteringOrder => "gather_first_order",
+            Pass::FirstGroundOrder => "ground_first_order",
+            Pass::GroundOrderEven => "ground_order_even",
+            Pass::GroundOrderOdd => "ground_order_odd",
+            Pass::ScatteringOrderEven => "gather_order_even",
+            Pass::ScatteringOrderOdd => "gather_order_odd",
+            Pass::FinishScatteringOrdersEven => "finish_even_orders",
+            Pass::FinishScatteringOrdersOdd => "finish_odd_orders",
             Pass::SkyViewLut => "build_sky_view_lut",
             Pass::AerialPerspectiveLut => "build_aerial_perspective_lut",
             Pass::RenderSkyView => "render_sky_view",
@@ -236,9 +286,16 @@ impl Pass {
     pub fn outputs(self) -> &'static [Resource] {
         match self {
             Pass::TransmittanceLut => &[Resource::TransmittanceLutOut],
-            Pass::GroundIrradianceMultiple => &[Resource::GroundIrradianceOut],
-            Pass::MultipleScatteringLut | Pass::MultipleScatteringLutBlackGround => {
-                &[Resource::MultipleScatteringLutOut]
+            // One module, so one set of bindings: only the last pass writes the tables.
+            Pass::FirstScatteringOrder
+            | Pass::FirstGroundOrder
+            | Pass::GroundOrderEven
+            | Pass::GroundOrderOdd
+            | Pass::ScatteringOrderEven
+            | Pass::ScatteringOrderOdd
+            | Pass::FinishScatteringOrdersEven
+            | Pass::FinishScatteringOrdersOdd => {
+                &[Resource::MultipleScatteringLutOut, Resource::GroundIrradianceOut, Resource::ScatteringOrders]
             }
             Pass::SkyViewLut => &[Resource::SkyViewLutOut],
             Pass::AerialPerspectiveLut => &[Resource::AerialInscatteringOut, Resource::AerialTransmittanceOut],
@@ -266,9 +323,14 @@ impl Pass {
     pub fn label(self) -> &'static str {
         match self {
             Pass::TransmittanceLut => "transmittance LUT",
-            Pass::MultipleScatteringLutBlackGround => "multiple-scattering LUT (black ground)",
-            Pass::MultipleScatteringLut => "multiple-scattering LUT",
-            Pass::GroundIrradianceMultiple => "ground irradiance (with MS and ground returns)",
+            Pass::FirstScatteringOrder => "scattering orders: first",
+            Pass::FirstGroundOrder => "scattering orders: first on the ground",
+            Pass::GroundOrderEven => "scattering orders: even order on the ground",
+            Pass::GroundOrderOdd => "scattering orders: odd order on the ground",
+            Pass::ScatteringOrderEven => "scattering orders: after an even one",
+            Pass::ScatteringOrderOdd => "scattering orders: after an odd one",
+            Pass::FinishScatteringOrdersEven => "scattering orders: sum, tail and tables (even count)",
+            Pass::FinishScatteringOrdersOdd => "scattering orders: sum, tail and tables (odd count)",
             Pass::SkyViewLut => "sky-view LUT",
             Pass::AerialPerspectiveLut => "aerial-perspective froxels",
             Pass::RenderSkyView => "render from sky view",

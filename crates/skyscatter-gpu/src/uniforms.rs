@@ -42,6 +42,8 @@ pub struct Constituent {
     pub scattering: [f32; 4],
     pub absorption: [f32; 4],
     pub phase: PhaseFunction,
+    /// xyz: the phase function's mean cosine ḡ (`PhaseFunction::mean_cosine`).
+    pub mean_cosine: [f32; 4],
 }
 
 #[repr(C)]
@@ -81,8 +83,6 @@ pub struct Atmosphere {
     pub refraction: Refraction,
     pub approximate_multiple_scattering: ApproximateMultipleScattering,
     pub vertical_scattering_optical_depth: [f32; 4],
-    /// S̄ per channel (xyz): the sky's spherical albedo from below (`multiple_scattering::ground_return`).
-    pub ground_return: [f32; 4],
     pub constituents: [Constituent; MAX_CONSTITUENTS],
 }
 
@@ -263,13 +263,13 @@ fn atmosphere(a: &skyscatter::atmosphere::Atmosphere) -> Atmosphere {
         pad2: 0.0,
     };
     out.vertical_scattering_optical_depth = v4(a.vertical_scattering_optical_depth(), 0.0);
-    out.ground_return = v4(skyscatter::multiple_scattering::ground_return(a), 0.0);
     for (slot, c) in out.constituents.iter_mut().zip(&a.constituents) {
         *slot = Constituent {
             density: density_profile(&c.density),
             scattering: v4(skyscatter::atmosphere::Atmosphere::constituent_scattering(c), 0.0),
             absorption: v4(c.absorption, 0.0),
             phase: phase_function(&c.phase),
+            mean_cosine: v4(c.phase.mean_cosine(), 0.0),
         };
     }
     out
@@ -439,11 +439,11 @@ pub fn host_layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> 
     vec![
         host_layout!(DensityProfile: params, kind, pad0, pad1, pad2),
         host_layout!(PhaseFunction: g, kind, pad0, pad1, pad2),
-        host_layout!(Constituent: density, scattering, absorption, phase),
+        host_layout!(Constituent: density, scattering, absorption, phase, mean_cosine),
         host_layout!(Refraction: refractivity_at_ground, scale_height, rho_ground, rho_top),
         host_layout!(LimbDarkening: coefficients),
         host_layout!(ApproximateMultipleScattering: min_scattering, min_light_transmittance, gain, height_exponent, light_tint, pad0, pad1, pad2),
-        host_layout!(Atmosphere: bottom_radius, top_radius, constituent_count, has_refraction, refraction, approximate_multiple_scattering, vertical_scattering_optical_depth, ground_return, constituents),
+        host_layout!(Atmosphere: bottom_radius, top_radius, constituent_count, has_refraction, refraction, approximate_multiple_scattering, vertical_scattering_optical_depth, constituents),
         host_layout!(Body: centre, albedo, has_atmosphere, pad0, pad1, pad2, atmosphere),
         host_layout!(Light: direction, irradiance, disc_radiance, position, limb_darkening),
         host_layout!(Camera: forward, right, up, width, height, pad0, pad1),

@@ -68,11 +68,14 @@ fn bindings_and_workgroup_sizes_match_the_host() {
         }
         let entry = module.entry_points.iter().find(|e| e.name == pass.entry_point()).unwrap();
         let expected_size = match pass {
-            Pass::GroundIrradianceMultiple => {
+            Pass::FirstGroundOrder | Pass::GroundOrderEven | Pass::GroundOrderOdd => {
                 [(GROUND_IRRADIANCE_MU_SAMPLES * GROUND_IRRADIANCE_PHI_SAMPLES) as u32, 1, 1]
             }
-            Pass::MultipleScatteringLut | Pass::MultipleScatteringLutBlackGround => {
+            Pass::FirstScatteringOrder | Pass::ScatteringOrderEven | Pass::ScatteringOrderOdd => {
                 [(MS_SPHERE_MU_SAMPLES * MS_SPHERE_PHI_SAMPLES) as u32, 1, 1]
+            }
+            Pass::FinishScatteringOrdersEven | Pass::FinishScatteringOrdersOdd => {
+                [MULTIPLE_SCATTERING_LUT_WIDTH as u32, 1, 1]
             }
             Pass::RadianceRays | Pass::EnvironmentSh => [WORKGROUP_SIZE_1D, 1, 1],
             _ => [WORKGROUP_SIZE_2D, WORKGROUP_SIZE_2D, 1],

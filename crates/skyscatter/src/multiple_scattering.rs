@@ -269,11 +269,27 @@ pub fn ground_irradiance_mu_s(k: usize) -> Number {
     2.0 * (k as f64 + 0.5) / GROUND_IRRADIANCE_SIZE as f64 - 1.0
 }
 
-/// Scattering orders summed one by one before the rest is closed as a geometric series.
-/// Measured on `earth-reference` (τ = 0.36 at 440 nm) the 440 nm sky at the ground changes by
-/// less than 0.1 % from 6 to 12 orders; ten times that air needs the series' tail, which the
-/// white-furnace test checks (`tests/energy.rs`).
-pub const SCATTERING_ORDERS: usize = 6;
+/// The orders summed one by one before the rest is closed as a geometric series: at least
+/// `MIN_SCATTERING_ORDERS`, and `ORDERS_PER_OPTICAL_DEPTH` more per unit of the shell's
+/// vertical scattering optical depth τ_s (its largest channel), at most
+/// `MAX_SCATTERING_ORDERS`. Light diffusing through thick air reaches the ground many orders
+/// late, so the series' ratio settles only after about 5τ_s orders: at ten times Earth's air
+/// (τ_s ≈ 2.7 at 440 nm) the ratios of the air's and the ground's orders agree to 2·10⁻⁴ at 24
+/// orders, where at 6 they were 0.84 and 0.99 and the white furnace kept 0.70 of its light
+/// (`tests/energy.rs`). On Earth (τ_s ≈ 0.3) 6 orders and 16 give the same sky to 10⁻⁴.
+pub fn scattering_orders(atmosphere: &Atmosphere) -> usize {
+    let tau = atmosphere.vertical_scattering_optical_depth().max_element();
+    let extra = (ORDERS_PER_OPTICAL_DEPTH * tau).ceil();
+    if extra.is_finite() {
+        (MIN_SCATTERING_ORDERS + extra as usize).min(MAX_SCATTERING_ORDERS)
+    } else {
+        MAX_SCATTERING_ORDERS
+    }
+}
+
+pub const MIN_SCATTERING_ORDERS: usize = 6;
+pub const ORDERS_PER_OPTICAL_DEPTH: f64 = 5.0;
+pub const MAX_SCATTERING_ORDERS: usize = 32;
 
 /// The orders of scattered light, each from the one before, in the approximation of Hillaire
 /// 2020 §5.5 that the light a point scatters after its first event is isotropic and depends on
@@ -296,9 +312,16 @@ pub const SCATTERING_ORDERS: usize = 6;
 /// tracer's sky at a sun 80° from the zenith and 33 % short at 12° below the horizon; in air ten
 /// times Earth's the neighbourhood's dimmer returns made it send up 1.03 of the light that came
 /// in. Each order here takes its light from where the order before put it. After
-/// `SCATTERING_ORDERS` the field has settled into its slowest-decaying shape, and the rest is
-/// the geometric series of that shape's ratio ρ = ΣG_{K+1}/ΣG_K per channel (ρ < 1 for any
-/// atmosphere that loses light to space or to absorption).
+/// K = `scattering_orders` orders the field has settled into its slowest-decaying shape, and the
+/// rest is the geometric series of that shape's ratio ρ = ΣA_{K+1}/ΣA_K per channel (ρ < 1 for
+/// any atmosphere that loses light to space or to absorption).
+///
+/// The orders' light is not isotropic either: the ground's reflection goes up, and a forward
+/// phase function (aerosols, g ≈ 0.7–0.8) scatters it on upward rather than back down. Each
+/// order keeps the vertical dipole of its light with its mean, L ≈ A + B μ, and a phase
+/// function of mean cosine ḡ passes on A + ḡ B μ' (`dipole_source`). Treated as isotropic, the
+/// aerosols over a 0.3-albedo ground sent 8 % too much of its light back down in the red
+/// (2 % of the sky's irradiance there).
 pub struct ScatteringOrders {
     /// Σ_{n≥2} of the orders' light: Ψ_ms and its dipole.
     pub psi: OrderTable,
@@ -333,7 +356,15 @@ impl OrderTable {
     }
 
     /// The order's source toward a viewer along vertical cosine `mu_view` (`dipole_source`).
-    fn source(&self, rb: Length, rt: Length, r: Length, mu_s: Number, mu_view: Number, medium: &MediumSample) -> Spectrum {
+    fn source(
+        &self,
+        rb: Length,
+        rt: Length,
+        r: Length,
+        mu_s: Number,
+        mu_view: Number,
+        medium: &MediumSample,
+    ) -> Spectrum {
         let (u, v) = multiple_scattering_uv_from_r_mu_s(rb, rt, r, mu_s);
         let mean = exp_from_log_table(self.log_mean.sample(u, v));
         dipole_source(mean, self.dipole_ratio.sample(u, v), mu_view, medium.sigma_s, medium.sigma_s_mean_cosine)
@@ -373,7 +404,7 @@ impl ScatteringOrders {
             }
         };
         let mean_sum = |g: &OrderTable| (0..w * h).fold(Spectrum::ZERO, |s, k| s + g.texel(k).0);
-        for _ in 2..=SCATTERING_ORDERS {
+        for _ in 2..=scattering_orders(atmosphere) {
             // State: g = G_n, e_previous = E_{n−1}.
             add(&mut psi, &g, Spectrum::ONE);
             e_last = ground_order(atmosphere, tables, OrderSource::Order(&g));
@@ -423,28 +454,31 @@ fn gather_order(
     use rayon::prelude::*;
     let (rb, rt) = (atmosphere.bottom_radius, atmosphere.top_radius);
     let (w, h) = (MULTIPLE_SCATTERING_LUT_WIDTH, MULTIPLE_SCATTERING_LUT_HEIGHT);
-    let sums: Vec<(Spectrum, Spectrum)> = (0..w * h).into_par_iter().map(|k| {
-        let (u, v) = (((k % w) as f64 + 0.5) / w as f64, ((k / w) as f64 + 0.5) / h as f64);
-        let (r, mu_s) = r_mu_s_from_multiple_scattering_uv(rb, rt, u, v);
-        let x = Position::new(0.0, 0.0, inside_shell(r, rb, rt));
-        let omega_s = Direction::new((1.0 - mu_s * mu_s).max(0.0).sqrt(), 0.0, mu_s);
-        // The sun lies in the xz plane, so the field is mirror-symmetric in φ ↦ −φ: integrate
-        // φ over [0, π] and double each weight.
-        let d_omega = 4.0 * PI / (MS_SPHERE_MU_SAMPLES * 2 * MS_SPHERE_PHI_SAMPLES) as f64 * 2.0;
-        let (mut mean, mut dipole) = (Spectrum::ZERO, Spectrum::ZERO);
-        for i in 0..MS_SPHERE_MU_SAMPLES {
-            let mu = 1.0 - 2.0 * (i as f64 + 0.5) / MS_SPHERE_MU_SAMPLES as f64;
-            let sin_theta = (1.0 - mu * mu).sqrt();
-            for j in 0..MS_SPHERE_PHI_SAMPLES {
-                let phi = PI * (j as f64 + 0.5) / MS_SPHERE_PHI_SAMPLES as f64;
-                let omega = Direction::new(sin_theta * phi.cos(), sin_theta * phi.sin(), mu);
-                let l = order_radiance(atmosphere, tables, albedo, x, omega, omega_s, source, ground);
-                mean += l * (P_U * d_omega);
-                dipole += l * (3.0 * P_U * mu * d_omega);
+    let sums: Vec<(Spectrum, Spectrum)> = (0..w * h)
+        .into_par_iter()
+        .map(|k| {
+            let (u, v) = (((k % w) as f64 + 0.5) / w as f64, ((k / w) as f64 + 0.5) / h as f64);
+            let (r, mu_s) = r_mu_s_from_multiple_scattering_uv(rb, rt, u, v);
+            let x = Position::new(0.0, 0.0, inside_shell(r, rb, rt));
+            let omega_s = Direction::new((1.0 - mu_s * mu_s).max(0.0).sqrt(), 0.0, mu_s);
+            // The sun lies in the xz plane, so the field is mirror-symmetric in φ ↦ −φ: integrate
+            // φ over [0, π] and double each weight.
+            let d_omega = 4.0 * PI / (MS_SPHERE_MU_SAMPLES * 2 * MS_SPHERE_PHI_SAMPLES) as f64 * 2.0;
+            let (mut mean, mut dipole) = (Spectrum::ZERO, Spectrum::ZERO);
+            for i in 0..MS_SPHERE_MU_SAMPLES {
+                let mu = 1.0 - 2.0 * (i as f64 + 0.5) / MS_SPHERE_MU_SAMPLES as f64;
+                let sin_theta = (1.0 - mu * mu).sqrt();
+                for j in 0..MS_SPHERE_PHI_SAMPLES {
+                    let phi = PI * (j as f64 + 0.5) / MS_SPHERE_PHI_SAMPLES as f64;
+                    let omega = Direction::new(sin_theta * phi.cos(), sin_theta * phi.sin(), mu);
+                    let l = order_radiance(atmosphere, tables, albedo, x, omega, omega_s, source, ground);
+                    mean += l * (P_U * d_omega);
+                    dipole += l * (3.0 * P_U * mu * d_omega);
+                }
             }
-        }
-        (mean, dipole)
-    }).collect();
+            (mean, dipole)
+        })
+        .collect();
     OrderTable::from_sums(w, h, &sums)
 }
 

@@ -73,7 +73,9 @@ impl PhaseFunction {
         match self {
             PhaseFunction::Isotropic | PhaseFunction::Rayleigh => Spectrum::ZERO,
             PhaseFunction::HenyeyGreenstein { g } => *g,
-            PhaseFunction::CornetteShanks { g } => Spectrum::new(cornette_shanks(g.x), cornette_shanks(g.y), cornette_shanks(g.z)),
+            PhaseFunction::CornetteShanks { g } => {
+                Spectrum::new(cornette_shanks(g.x), cornette_shanks(g.y), cornette_shanks(g.z))
+            }
         }
     }
 

@@ -209,27 +209,27 @@ fn ground_irradiance_and_ground_return_match_cdisort() {
                 - (black.direct_horizontal + black.diffuse_down_ground)
                     / (grey.direct_horizontal + grey.diffuse_down_ground))
                 / 0.3;
-            for row in [black, grey] {
+            let mut totals = [0.0; 2];
+            for (k, row) in [black, grey].into_iter().enumerate() {
                 let scene = skyscatter::validation::scene_for(row.albedo, sz, MultipleScatteringMode::Lut).unwrap();
                 let ctx = Context::new(scene).unwrap();
                 let t = ctx.tables[0].as_ref().unwrap();
                 let mu0 = (sz * DEG).cos();
                 let diffuse = t.ground_sky_irradiance(mu0)[i];
                 let total = t.transmittance_to_top(t.bottom_radius, mu0)[i] * mu0 + diffuse;
+                totals[k] = total;
                 let e_total = total / (row.direct_horizontal + row.diffuse_down_ground) - 1.0;
                 let e_diffuse = diffuse / row.diffuse_down_ground - 1.0;
-                let s = t.ground_return[i];
-                eprintln!(
-                    "λ {w} θ0 {sz} a {}: diffuse {e_diffuse:+.4}, total {e_total:+.4}; S̄ {s:.4} vs CDISORT {s_cdisort:.4}",
-                    row.albedo
-                );
+                eprintln!("λ {w} θ0 {sz} a {}: diffuse {e_diffuse:+.4}, total {e_total:+.4}", row.albedo);
                 worst_total = worst_total.max(e_total.abs());
                 worst_diffuse = worst_diffuse.max(e_diffuse.abs());
-                // S̄ is a property of the air alone: within 3 % of the value CDISORT's two grounds
-                // imply (the isotropic treatment of the ground's light is the method's own
-                // approximation; the fluxes are given to 7 digits).
-                assert!((s / s_cdisort - 1.0).abs() < 0.03, "λ {w}: S̄ {s} vs {s_cdisort}");
             }
+            // S̄ is a property of the air alone: the LUT path's, implied by its two grounds the
+            // same way, within 3 % of CDISORT's (the fluxes are given to 7 digits; the orders'
+            // two-term phase treatment of the ground's light is the method's approximation).
+            let s = (1.0 - totals[0] / totals[1]) / 0.3;
+            eprintln!("λ {w} θ0 {sz}: S̄ {s:.4} vs CDISORT {s_cdisort:.4}");
+            assert!((s / s_cdisort - 1.0).abs() < 0.03, "λ {w}: S̄ {s} vs {s_cdisort}");
         }
     }
     eprintln!("ground irradiance vs CDISORT: worst total {worst_total:.4}, worst diffuse {worst_diffuse:.4}");

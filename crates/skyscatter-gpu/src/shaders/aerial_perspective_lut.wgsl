@@ -36,7 +36,7 @@ fn build_aerial_perspective_lut(@builtin(global_invocation_id) id: vec3<u32>) {
         if (dt > 0.0) {
             for (var s = 0u; s < AERIAL_PERSPECTIVE_STEPS_PER_SLICE; s++) {
                 let t = a + (f32(s) + 0.5) * dt;
-                let src = step_source(0u, rel0 + dir * t);
+                let src = step_source(0u, rel0 + dir * t, dir);
                 let step_transmittance = beer_lambert(src.sigma_t * dt);
                 radiance += throughput * integrate_step(src.source, src.sigma_t, step_transmittance, dt);
                 throughput *= step_transmittance;

@@ -6,6 +6,8 @@ struct MediumSample {
     sigma_s: Spectrum,
     sigma_t: Spectrum,
     sigma_s_phase: Spectrum,
+    /// Σ_c σ_s,c ḡ_c (`MediumSample::sigma_s_mean_cosine`).
+    sigma_s_mean_cosine: Spectrum,
 }
 
 /// R_a − R_p. units: m.
@@ -34,7 +36,7 @@ fn extinction(atmosphere: u32, altitude: Length) -> Spectrum {
 fn sample_medium(atmosphere: u32, altitude: Length, light: u32) -> MediumSample {
     let n = scene.bodies[atmosphere].atmosphere.constituent_count;
     let thickness = thickness(atmosphere);
-    var s = MediumSample(Spectrum(0.0), Spectrum(0.0), Spectrum(0.0));
+    var s = MediumSample(Spectrum(0.0), Spectrum(0.0), Spectrum(0.0), Spectrum(0.0));
     for (var c = 0u; c < n; c++) {
         let constituent = &scene.bodies[atmosphere].atmosphere.constituents[c];
         let rho = density(constituent.density, altitude, thickness);
@@ -43,6 +45,7 @@ fn sample_medium(atmosphere: u32, altitude: Length, light: u32) -> MediumSample 
             s.sigma_s += sigma_s;
             s.sigma_t += sigma_s + constituent.absorption.xyz * rho;
             s.sigma_s_phase += sigma_s * ray_phase_values[light][c];
+            s.sigma_s_mean_cosine += sigma_s * constituent.mean_cosine.xyz;
         }
     }
     return s;
@@ -57,13 +60,5 @@ fn set_ray_phase_values(atmosphere: u32, light: u32, nu: Number) {
     let n = scene.bodies[atmosphere].atmosphere.constituent_count;
     for (var c = 0u; c < n; c++) {
         ray_phase_values[light][c] = evaluate_phase(scene.bodies[atmosphere].atmosphere.constituents[c].phase, nu);
-    }
-}
-
-/// Every constituent isotropic (the multiple-scattering LUT's p_u).
-fn set_isotropic_phase_values(atmosphere: u32, light: u32) {
-    let n = scene.bodies[atmosphere].atmosphere.constituent_count;
-    for (var c = 0u; c < n; c++) {
-        ray_phase_values[light][c] = Spectrum(1.0 / (4.0 * PI));
     }
 }

@@ -1,5 +1,5 @@
 // Multiple scattering (mirrors multiple_scattering.rs): the writeup's heuristic (Algorithm 3)
-// and the shared pieces of Hillaire 2020's LUT integrals.
+// and the shared pieces of the scattering orders' integrals (`scattering_orders.wgsl`).
 
 /// Isotropic phase function p_u = 1/(4π). units: sr⁻¹.
 const P_U: f32 = 1.0 / (4.0 * PI);
@@ -72,48 +72,4 @@ fn integrate_step(source: Spectrum, sigma_t: Spectrum, step_transmittance: Spect
     // is taken from the step transmittance computed once.
     let exact = source * (Spectrum(1.0) - step_transmittance) / max(sigma_t, Spectrum(1e-30));
     return select(source * dt, exact, sigma_t > Spectrum(1e-12));
-}
-
-/// What `march_planet_ray` gathered: radiance, ∫ σ_s T dt, T to the end, and the ground point.
-struct PlanetRay {
-    radiance: Spectrum,
-    transfer: Spectrum,
-    throughput: Spectrum,
-    ground: Position,
-    hits_ground: bool,
-}
-
-/// March a ray of the planet-only model from x (relative to the centre) with the sun along ω_s,
-/// using `ray_phase_values[0]` as the phase values; `with_psi` adds σ_s Ψ_ms.
-fn march_planet_ray(atmosphere: u32, x: Position, omega: Direction, omega_s: Direction, with_psi: bool) -> PlanetRay {
-    let a = &scene.bodies[atmosphere].atmosphere;
-    let r = length(x);
-    let mu = dot(x, omega) / r;
-    let hits_ground = ray_intersects_ground(a.bottom_radius, r, mu);
-    var t_max: f32;
-    if (hits_ground) {
-        t_max = distance_to_bottom_atmosphere_boundary(a.bottom_radius, r, mu);
-    } else {
-        t_max = distance_to_top_atmosphere_boundary(a.top_radius, r, mu);
-    }
-    var out = PlanetRay(Spectrum(0.0), Spectrum(0.0), Spectrum(1.0), x + omega * t_max, hits_ground);
-    for (var k = 0u; k < MS_MARCH_STEPS; k++) {
-        let step = march_step(x, omega, t_max, MS_MARCH_STEPS, k);
-        let t = step.x;
-        let dt = step.y;
-        let p = x + omega * t;
-        let r_p = length(p);
-        let medium = sample_medium(atmosphere, r_p - a.bottom_radius, 0u);
-        let mu_s = dot(p, omega_s) / r_p;
-        let sun = transmittance_to_top(atmosphere, r_p, mu_s);
-        var source = medium.sigma_s_phase * sun;
-        if (with_psi) {
-            source += medium.sigma_s * multiple_scattering(atmosphere, r_p, mu_s);
-        }
-        let step_transmittance = beer_lambert(medium.sigma_t * dt);
-        out.radiance += out.throughput * integrate_step(source, medium.sigma_t, step_transmittance, dt);
-        out.transfer += out.throughput * integrate_step(medium.sigma_s, medium.sigma_t, step_transmittance, dt);
-        out.throughput *= step_transmittance;
-    }
-    return out;
 }

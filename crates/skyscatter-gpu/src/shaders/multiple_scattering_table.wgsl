@@ -1,11 +1,25 @@
 // Lookup in the multiple-scattering LUT (`AtmosphereTables::multiple_scattering`).
 
-/// Ψ_ms(r, μ_s), the table holding ln Ψ_ms interpolated in the logarithm (see
-/// `AtmosphereTables::multiple_scattering`). units: sr⁻¹.
-fn multiple_scattering(tables: u32, r: Length, mu_s: Number) -> Spectrum {
+// The table is twice MULTIPLE_SCATTERING_LUT_HEIGHT tall: rows [0, H) hold ln Ψ_ms
+// (`AtmosphereTables::multiple_scattering`), rows [H, 2H) the dipole ratio Ψ_B/Ψ_ms
+// (`AtmosphereTables::multiple_scattering_dipole`), each half interpolated within itself.
+
+/// The higher orders' source toward a viewer along vertical cosine `mu_view`: σ_s Ψ_ms +
+/// Σσ_s ḡ Ψ_B μ_view (`AtmosphereTables::multiple_scattering_source`). units: m⁻¹ sr⁻¹.
+fn multiple_scattering_source(tables: u32, r: Length, mu_s: Number, mu_view: Number, sigma_s: Spectrum, sigma_s_mean_cosine: Spectrum) -> Spectrum {
     let a = &scene.bodies[tables].atmosphere;
     let uv = multiple_scattering_uv_from_r_mu_s(a.bottom_radius, a.top_radius, r, mu_s);
-    return exp_from_log_table(sample_table(multiple_scattering_lut, tables, uv, vec2<u32>(MULTIPLE_SCATTERING_LUT_WIDTH, MULTIPLE_SCATTERING_LUT_HEIGHT), 0u, MULTIPLE_SCATTERING_LUT_HEIGHT - 1u));
+    let h = MULTIPLE_SCATTERING_LUT_HEIGHT;
+    let size = vec2<u32>(MULTIPLE_SCATTERING_LUT_WIDTH, 2u * h);
+    let psi = exp_from_log_table(sample_table(multiple_scattering_lut, tables, vec2<f32>(uv.x, 0.5 * uv.y), size, 0u, h - 1u));
+    let ratio = sample_table(multiple_scattering_lut, tables, vec2<f32>(uv.x, 0.5 * (uv.y + 1.0)), size, h, 2u * h - 1u);
+    return dipole_source(psi, ratio, mu_view, sigma_s, sigma_s_mean_cosine);
+}
+
+/// Σ_c σ_s,c (A + ḡ_c B μ_view) for a field of mean A and dipole B = ratio·A, floored at 0
+/// (`dipole_source`).
+fn dipole_source(mean: Spectrum, ratio: Spectrum, mu_view: Number, sigma_s: Spectrum, sigma_s_mean_cosine: Spectrum) -> Spectrum {
+    return max(sigma_s * mean + sigma_s_mean_cosine * mean * ratio * mu_view, Spectrum(0.0));
 }
 
 /// ln max(x, LOG_TABLE_FLOOR) per channel (`log_for_table`).

@@ -23,7 +23,8 @@ struct InScattering {
     transmittance: Spectrum,
 }
 
-/// The source term of one march step at `rel` (relative to body i's centre) and its σ_t:
+/// The source term of one march step at `rel` (relative to body i's centre) of a view ray along
+/// `dir`, and its σ_t:
 /// Σ_suns E [σ_s P T_light + multiple scattering]. `ray_phase_values` must hold this ray's
 /// phase values. xyz of `source` in radiance per metre.
 struct StepSource {
@@ -31,7 +32,7 @@ struct StepSource {
     sigma_t: Spectrum,
 }
 
-fn step_source(i: u32, rel: Position) -> StepSource {
+fn step_source(i: u32, rel: Position, dir: Direction) -> StepSource {
     let body = &scene.bodies[i];
     let a = &body.atmosphere;
     let p = body.centre.xyz + rel;
@@ -60,7 +61,7 @@ fn step_source(i: u32, rel: Position) -> StepSource {
             let below = transmittance_to_top(i, a.bottom_radius, 1.0) / max(transmittance_to_top(i, r, 1.0), Spectrum(1e-30));
             s += approximate_ground_light(medium.sigma_s, body.albedo.xyz, e_ground, min(below, Spectrum(1.0))) * others;
         } else if (MULTIPLE_SCATTERING_MODE == MULTIPLE_SCATTERING_LUT) {
-            s += medium.sigma_s * multiple_scattering(i, r, dot(rel, omega_s) / r) * others;
+            s += multiple_scattering_source(i, r, dot(rel, omega_s) / r, dot(rel, dir) / r, medium.sigma_s, medium.sigma_s_mean_cosine) * others;
         }
         out.source += s * light.irradiance.xyz;
     }
@@ -89,7 +90,7 @@ fn in_scattering(i: u32, start: Position, dir: Direction, length: Length, steps:
     for (var k = 0u; k < n; k++) {
         let step = march_step(rel0, dir, length, n, k);
         let dt = step.y;
-        let s = step_source(i, rel0 + dir * step.x);
+        let s = step_source(i, rel0 + dir * step.x, dir);
         let step_transmittance = beer_lambert(s.sigma_t * dt);
         radiance += throughput * integrate_step(s.source, s.sigma_t, step_transmittance, dt);
         throughput *= step_transmittance;

@@ -44,6 +44,8 @@ struct Constituent {
     scattering: vec4<f32>,
     absorption: vec4<f32>,
     phase: PhaseFunction,
+    /// xyz: the phase function's mean cosine ḡ (`PhaseFunction::mean_cosine`).
+    mean_cosine: vec4<f32>,
 }
 
 /// `atmosphere::Refraction`, with the refractive radii ρ = n r of the ground and the top of
@@ -78,8 +80,6 @@ struct Atmosphere {
     approximate_multiple_scattering: ApproximateMultipleScattering,
     /// τ_s of the whole shell per channel (xyz), `vertical_scattering_optical_depth`.
     vertical_scattering_optical_depth: vec4<f32>,
-    /// S̄ per channel (xyz), the sky's spherical albedo from below (`ground_return`).
-    ground_return: vec4<f32>,
     constituents: array<Constituent, MAX_CONSTITUENTS>,
 }
 
