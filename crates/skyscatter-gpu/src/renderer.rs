@@ -268,11 +268,11 @@ impl DisplayPass {
     }
 }
 
-/// The vec4s per body of the scattering orders' storage: two slots of an order (ln A and B/A
-/// per MS LUT texel), the sums of A and B, two slots of a ground order, and its sum (the layout
-/// `scattering_orders.wgsl` states).
+/// The vec4s per body of the scattering orders' storage: two slots of an order (ln A and the
+/// two dipole ratios per MS LUT texel), the sums of the three moments, two slots of a ground
+/// order, and its sum (the layout `scattering_orders.wgsl` states).
 fn scattering_orders_stride() -> usize {
-    6 * MULTIPLE_SCATTERING_LUT_WIDTH * MULTIPLE_SCATTERING_LUT_HEIGHT + 3 * GROUND_IRRADIANCE_SIZE
+    9 * MULTIPLE_SCATTERING_LUT_WIDTH * MULTIPLE_SCATTERING_LUT_HEIGHT + 3 * GROUND_IRRADIANCE_SIZE
 }
 
 /// The GPU renderer. See the module docs.
@@ -373,9 +373,9 @@ impl SkyRenderer {
         let multiple_scattering = table(
             device,
             "multiple-scattering LUT",
-            // ln Ψ_ms over the top half, the dipole ratio over the bottom
+            // ln Ψ_ms, then the vertical and the sunward dipole ratio, one above the other
             // (`multiple_scattering_table.wgsl`).
-            extent(MULTIPLE_SCATTERING_LUT_WIDTH, 2 * MULTIPLE_SCATTERING_LUT_HEIGHT, layers),
+            extent(MULTIPLE_SCATTERING_LUT_WIDTH, 3 * MULTIPLE_SCATTERING_LUT_HEIGHT, layers),
             d2,
             array,
         );

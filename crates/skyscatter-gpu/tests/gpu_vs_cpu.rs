@@ -88,6 +88,22 @@ fn sunlit_specialisation_draws_the_general_picture() {
     }
 }
 
+/// Ten times the `earth` preset's air: the tables sum 26 scattering orders there
+/// (`scattering_orders`), where `earth` needs 8 and `mars` 9; the GPU's order passes alternate
+/// two slots, and this and `mars` draw both parities of the finishing pass.
+#[test]
+fn thick_air_over_a_bright_ground() {
+    let mut s = scene("earth", 160, 90);
+    s.suns[0].elevation_deg = 20.0;
+    s.bodies[0].albedo = skyscatter::units::Spectrum::splat(0.6);
+    for c in &mut s.bodies[0].atmosphere.as_mut().unwrap().constituents {
+        c.strength *= 10.0;
+    }
+    let orders = skyscatter::multiple_scattering::scattering_orders(s.bodies[0].atmosphere.as_ref().unwrap());
+    assert_eq!(orders, 26);
+    check("thick-air", &s, Path::Lut);
+}
+
 #[test]
 fn earth_equirect() {
     let mut s = scene("earth", 128, 64);

@@ -142,9 +142,9 @@ pub struct AtmosphereTables {
     /// ln Ψ_ms(r, μ_s), Ψ_ms in sr⁻¹ (radiance per unit irradiance, per unit σ_s path), floored
     /// at `LOG_TABLE_FLOOR` (see `multiple_scattering`).
     pub multiple_scattering: Table2,
-    /// Ψ_B/Ψ_ms over the same layout: the vertical dipole of the higher orders' light relative
-    /// to its mean (`ScatteringOrders`), in [−3, 3]. units: 1.
-    pub multiple_scattering_dipole: Table2,
+    /// The dipole of the higher orders' light relative to its mean over the same layout
+    /// (`ScatteringOrders`): its vertical and its sunward component, each in [−3, 3]. units: 1.
+    pub multiple_scattering_dipole: [Table2; 2],
     /// E_sky(μ_s)/E_sun on the ground, μ_s from −1 to 1 at texel centres: every order of the
     /// sky's light, the ground's returns included.
     pub ground_irradiance: Vec<Spectrum>,
@@ -160,7 +160,10 @@ impl AtmosphereTables {
             top_radius: atmosphere.top_radius,
             transmittance,
             multiple_scattering: Table2::new(MULTIPLE_SCATTERING_LUT_WIDTH, MULTIPLE_SCATTERING_LUT_HEIGHT),
-            multiple_scattering_dipole: Table2::new(MULTIPLE_SCATTERING_LUT_WIDTH, MULTIPLE_SCATTERING_LUT_HEIGHT),
+            multiple_scattering_dipole: [
+                Table2::new(MULTIPLE_SCATTERING_LUT_WIDTH, MULTIPLE_SCATTERING_LUT_HEIGHT),
+                Table2::new(MULTIPLE_SCATTERING_LUT_WIDTH, MULTIPLE_SCATTERING_LUT_HEIGHT),
+            ],
             ground_irradiance: vec![Spectrum::ZERO; GROUND_IRRADIANCE_SIZE],
         };
         let orders = ScatteringOrders::build(atmosphere, albedo, &tables);
@@ -195,22 +198,22 @@ impl AtmosphereTables {
         sample_r_mu_s_log_table(&self.multiple_scattering, self.bottom_radius, self.top_radius, r, mu_s)
     }
 
-    /// The higher orders' source per unit sun irradiance at a point of scattering coefficient
-    /// σ_s (and Σσ_s ḡ `sigma_s_mean_cosine`) toward a viewer looking along a direction of
-    /// vertical cosine `mu_view` there (`ScatteringOrders`): σ_s Ψ_ms + Σσ_s ḡ Ψ_B μ_view.
-    /// units: m⁻¹ sr⁻¹.
+    /// The higher orders' source per unit sun irradiance at the point `rel` (from the centre)
+    /// of a medium `medium`, toward a viewer looking along `view`, the sun along `omega_s`
+    /// (`ScatteringOrders`): σ_s Ψ_ms + Σσ_s ḡ Ψ⃗_B · view. units: m⁻¹ sr⁻¹.
     #[inline]
     pub fn multiple_scattering_source(
         &self,
-        r: Length,
-        mu_s: Number,
-        mu_view: Number,
-        sigma_s: Spectrum,
-        sigma_s_mean_cosine: Spectrum,
+        rel: Position,
+        view: Direction,
+        omega_s: Direction,
+        medium: &MediumSample,
     ) -> Spectrum {
-        let (u, v) = multiple_scattering_uv_from_r_mu_s(self.bottom_radius, self.top_radius, r, mu_s);
+        let r = rel.length();
+        let (u, v) = multiple_scattering_uv_from_r_mu_s(self.bottom_radius, self.top_radius, r, rel.dot(omega_s) / r);
         let psi = exp_from_log_table(self.multiple_scattering.sample(u, v));
-        dipole_source(psi, self.multiple_scattering_dipole.sample(u, v), mu_view, sigma_s, sigma_s_mean_cosine)
+        let ratios = [self.multiple_scattering_dipole[0].sample(u, v), self.multiple_scattering_dipole[1].sample(u, v)];
+        dipole_source(psi, ratios, view_cosines(rel, view, omega_s), medium)
     }
 
     /// E_sky(μ_s)/E_sun on the ground, interpolated in the logarithm (as `multiple_scattering`).
@@ -226,20 +229,27 @@ impl AtmosphereTables {
     }
 }
 
-/// The scattered light of a field with mean A and vertical dipole B = ratio·A (L ≈ A + B μ)
-/// toward a viewer looking along vertical cosine `mu_view`: Σ_c σ_s,c (A + ḡ_c B μ_view), the
-/// dipole passed on by each phase function's mean cosine. A two-term field can ask a strongly
-/// forward phase for less than nothing (the back-scatter of light from below); the source is
-/// floored at 0 there.
+/// The scattered light of a field with mean A and dipole B⃗ (L ≈ A + B⃗·ω) toward a viewer
+/// looking along v: Σ_c σ_s,c (A + ḡ_c B⃗·v), the dipole passed on by each phase function's mean
+/// cosine. B⃗ is given as its vertical and sunward components over A (`ratios`), v by its
+/// cosines with those axes (`view_cosines`). A two-term field can ask a strongly forward phase
+/// for less than nothing (the back-scatter of light from below); the source is floored at 0.
 #[inline]
-pub fn dipole_source(
-    mean: Spectrum,
-    ratio: Spectrum,
-    mu_view: Number,
-    sigma_s: Spectrum,
-    sigma_s_mean_cosine: Spectrum,
-) -> Spectrum {
-    (sigma_s * mean + sigma_s_mean_cosine * mean * ratio * mu_view).max(Spectrum::ZERO)
+pub fn dipole_source(mean: Spectrum, ratios: [Spectrum; 2], cosines: [Number; 2], medium: &MediumSample) -> Spectrum {
+    let dipole = ratios[0] * cosines[0] + ratios[1] * cosines[1];
+    (medium.sigma_s * mean + medium.sigma_s_mean_cosine * mean * dipole).max(Spectrum::ZERO)
+}
+
+/// The cosines of a view direction with the dipole's axes at the point `rel` (from the centre):
+/// the local vertical and the horizontal direction toward the sun (0 for a sun in the zenith or
+/// the nadir, where the field has no horizontal dipole by symmetry).
+#[inline]
+pub fn view_cosines(rel: Position, view: Direction, omega_s: Direction) -> [Number; 2] {
+    let up = rel.normalize();
+    let horizontal = omega_s - up * omega_s.dot(up);
+    let length = horizontal.length();
+    let sunward = if length > 1e-9 { view.dot(horizontal) / length } else { 0.0 };
+    [view.dot(up), sunward]
 }
 
 /// A table over the MS LUT's (r, μ_s) layout holding logarithms (`log_for_table`), read
@@ -273,10 +283,11 @@ pub fn ground_irradiance_mu_s(k: usize) -> Number {
 /// `MIN_SCATTERING_ORDERS`, and `ORDERS_PER_OPTICAL_DEPTH` more per unit of the shell's
 /// vertical scattering optical depth τ_s (its largest channel), at most
 /// `MAX_SCATTERING_ORDERS`. Light diffusing through thick air reaches the ground many orders
-/// late, so the series' ratio settles only after about 5τ_s orders: at ten times Earth's air
-/// (τ_s ≈ 2.7 at 440 nm) the ratios of the air's and the ground's orders agree to 2·10⁻⁴ at 24
-/// orders, where at 6 they were 0.84 and 0.99 and the white furnace kept 0.70 of its light
-/// (`tests/energy.rs`). On Earth (τ_s ≈ 0.3) 6 orders and 16 give the same sky to 10⁻⁴.
+/// late, so the series' ratio settles only after about 5τ_s orders: at ten times the air of
+/// `earth-reference` (τ_s ≈ 2.7 at 440 nm; 20 orders by this rule) the ratios of the air's and
+/// the ground's successive orders agree to 2·10⁻⁴ at 24 orders, where at 6 they were 0.84 and
+/// 0.99 and the white furnace kept only 0.70 of its light (`tests/energy.rs`). On Earth
+/// (τ_s ≈ 0.3–0.4: 8 orders) 6 orders and 16 give the same white furnace to 10⁻⁴.
 pub fn scattering_orders(atmosphere: &Atmosphere) -> usize {
     let tau = atmosphere.vertical_scattering_optical_depth().max_element();
     let extra = (ORDERS_PER_OPTICAL_DEPTH * tau).ceil();
@@ -316,12 +327,19 @@ pub const MAX_SCATTERING_ORDERS: usize = 32;
 /// rest is the geometric series of that shape's ratio ρ = ΣA_{K+1}/ΣA_K per channel (ρ < 1 for
 /// any atmosphere that loses light to space or to absorption).
 ///
-/// The orders' light is not isotropic either: the ground's reflection goes up, and a forward
-/// phase function (aerosols, g ≈ 0.7–0.8) scatters it on upward rather than back down. Each
-/// order keeps the vertical dipole of its light with its mean, L ≈ A + B μ, and a phase
-/// function of mean cosine ḡ passes on A + ḡ B μ' (`dipole_source`). Treated as isotropic, the
-/// aerosols over a 0.3-albedo ground sent 8 % too much of its light back down in the red
-/// (2 % of the sky's irradiance there).
+/// The orders' light is not isotropic either: the ground's reflection goes up, the first
+/// order's is brightest round the sun, and a forward phase function (aerosols, g ≈ 0.6–0.8)
+/// passes either on in its own direction. Each order's light is kept as its mean and its
+/// dipole, L ≈ A + B⃗·ω (B⃗ in the vertical plane of the sun, by symmetry: a vertical and a
+/// sunward component), and the sum's light scattered toward a viewer looking along v is
+/// A + ḡ B⃗·v for a phase function of mean cosine ḡ (`dipole_source`). Treated as isotropic
+/// there, the aerosols over a 0.3-albedo ground sent 8 % too much of its light back down in the
+/// red (2 % of the sky's irradiance). From one order to the next the light is passed on
+/// isotropically, as in Hillaire's method: measured against the reference path tracer, the
+/// dipole there changes Earth's sky by < 0.02 % and makes Mars' (dust of optical depth 0.5,
+/// g = 0.63–0.72) worse, the sky 90° from a 30° sun 0.611 blue/red against 0.596 without it and
+/// 0.526 in the reference: a two-term field cannot hold the narrow multiply scattered aureole
+/// of such dust, which only a δ-scaled transport would.
 pub struct ScatteringOrders {
     /// Σ_{n≥2} of the orders' light: Ψ_ms and its dipole.
     pub psi: OrderTable,
@@ -329,45 +347,62 @@ pub struct ScatteringOrders {
     pub ground_irradiance: Vec<Spectrum>,
 }
 
-/// One order's light around each point of the MS LUT's layout, L ≈ A + B μ (μ the vertical
-/// cosine of the direction looked along): ln A and B/A.
+/// The mean and the dipole of the light around a point: A = (1/4π) ∫ L dω and B⃗ = (3/4π) ∫ L ω dω,
+/// B⃗ by its vertical and sunward components.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Moments {
+    pub mean: Spectrum,
+    pub dipole: [Spectrum; 2],
+}
+
+impl std::ops::AddAssign for Moments {
+    fn add_assign(&mut self, o: Self) {
+        self.mean += o.mean;
+        self.dipole[0] += o.dipole[0];
+        self.dipole[1] += o.dipole[1];
+    }
+}
+
+impl std::ops::Mul<Spectrum> for Moments {
+    type Output = Self;
+    fn mul(self, w: Spectrum) -> Self {
+        Self { mean: self.mean * w, dipole: [self.dipole[0] * w, self.dipole[1] * w] }
+    }
+}
+
+/// One order's light around each point of the MS LUT's layout (`Moments`): ln A and the two
+/// components of B⃗/A.
 #[derive(Clone, Debug)]
 pub struct OrderTable {
-    /// ln A (`log_for_table`), A = (1/4π) ∫ L dω. units of A: sr⁻¹ per unit sun irradiance.
+    /// ln A (`log_for_table`). units of A: sr⁻¹ per unit sun irradiance.
     pub log_mean: Table2,
-    /// B/A, B = (3/4π) ∫ L μ dω, in [−3, 3] (|B| ≤ 3A for any L ≥ 0).
-    pub dipole_ratio: Table2,
+    /// B⃗/A, vertical and sunward, each in [−3, 3] (|B⃗| ≤ 3A for any L ≥ 0).
+    pub dipole_ratio: [Table2; 2],
 }
 
 impl OrderTable {
-    fn from_sums(width: usize, height: usize, sums: &[(Spectrum, Spectrum)]) -> Self {
-        let mut t = Self { log_mean: Table2::new(width, height), dipole_ratio: Table2::new(width, height) };
-        for (k, &(a, b)) in sums.iter().enumerate() {
-            t.log_mean.data[k] = log_for_table(a);
-            t.dipole_ratio.data[k] = dipole_ratio(a, b);
+    fn from_moments(width: usize, height: usize, moments: &[Moments]) -> Self {
+        let table = || Table2::new(width, height);
+        let mut t = Self { log_mean: table(), dipole_ratio: [table(), table()] };
+        for (k, m) in moments.iter().enumerate() {
+            t.log_mean.data[k] = log_for_table(m.mean);
+            for c in 0..2 {
+                t.dipole_ratio[c].data[k] = dipole_ratio(m.mean, m.dipole[c]);
+            }
         }
         t
     }
 
-    /// (A, B) at texel k.
-    fn texel(&self, k: usize) -> (Spectrum, Spectrum) {
+    /// The moments at texel k.
+    fn texel(&self, k: usize) -> Moments {
         let a = exp_from_log_table(self.log_mean.data[k]);
-        (a, a * self.dipole_ratio.data[k])
+        Moments { mean: a, dipole: [a * self.dipole_ratio[0].data[k], a * self.dipole_ratio[1].data[k]] }
     }
 
-    /// The order's source toward a viewer along vertical cosine `mu_view` (`dipole_source`).
-    fn source(
-        &self,
-        rb: Length,
-        rt: Length,
-        r: Length,
-        mu_s: Number,
-        mu_view: Number,
-        medium: &MediumSample,
-    ) -> Spectrum {
-        let (u, v) = multiple_scattering_uv_from_r_mu_s(rb, rt, r, mu_s);
-        let mean = exp_from_log_table(self.log_mean.sample(u, v));
-        dipole_source(mean, self.dipole_ratio.sample(u, v), mu_view, medium.sigma_s, medium.sigma_s_mean_cosine)
+    /// The order's mean A at radius r and sun zenith cosine μ_s: the next order's isotropic
+    /// source per unit σ_s (`ScatteringOrders` says why without the dipole). units: sr⁻¹.
+    fn mean(&self, rb: Length, rt: Length, r: Length, mu_s: Number) -> Spectrum {
+        sample_r_mu_s_log_table(&self.log_mean, rb, rt, r, mu_s)
     }
 }
 
@@ -392,18 +427,16 @@ impl ScatteringOrders {
         // L_1: G_2 from the sunlight scattered once and the direct light the ground reflects.
         let mut g = gather_order(atmosphere, tables, albedo, OrderSource::Sun, GroundLight::Direct);
         let mut e_previous = ground_order(atmosphere, tables, OrderSource::Sun);
-        let mut psi = vec![(Spectrum::ZERO, Spectrum::ZERO); w * h];
+        let mut psi = vec![Moments::default(); w * h];
         let mut e_sky = e_previous.clone();
         let mut mean_sum_previous = Spectrum::ZERO;
         let mut e_last = Vec::new();
-        let add = |psi: &mut [(Spectrum, Spectrum)], g: &OrderTable, weight: Spectrum| {
+        let add = |psi: &mut [Moments], g: &OrderTable, weight: Spectrum| {
             for (k, p) in psi.iter_mut().enumerate() {
-                let (a, b) = g.texel(k);
-                p.0 += a * weight;
-                p.1 += b * weight;
+                *p += g.texel(k) * weight;
             }
         };
-        let mean_sum = |g: &OrderTable| (0..w * h).fold(Spectrum::ZERO, |s, k| s + g.texel(k).0);
+        let mean_sum = |g: &OrderTable| (0..w * h).fold(Spectrum::ZERO, |s, k| s + g.texel(k).mean);
         for _ in 2..=scattering_orders(atmosphere) {
             // State: g = G_n, e_previous = E_{n−1}.
             add(&mut psi, &g, Spectrum::ONE);
@@ -425,7 +458,7 @@ impl ScatteringOrders {
         for (s, e) in e_sky.iter_mut().zip(&e_last) {
             *s += *e * rho * tail;
         }
-        Self { psi: OrderTable::from_sums(w, h, &psi), ground_irradiance: e_sky }
+        Self { psi: OrderTable::from_moments(w, h, &psi), ground_irradiance: e_sky }
     }
 }
 
@@ -442,8 +475,7 @@ enum OrderSource<'a> {
     Order(&'a OrderTable),
 }
 
-/// Order n+1's light over the MS LUT's (r, μ_s) layout: the mean A = (1/4π) ∫_4π L_n dω and the
-/// vertical dipole B = (3/4π) ∫_4π L_n μ dω of L_n around each point.
+/// Order n+1's light over the MS LUT's (r, μ_s) layout: the moments of L_n around each point.
 fn gather_order(
     atmosphere: &Atmosphere,
     tables: &AtmosphereTables,
@@ -454,7 +486,7 @@ fn gather_order(
     use rayon::prelude::*;
     let (rb, rt) = (atmosphere.bottom_radius, atmosphere.top_radius);
     let (w, h) = (MULTIPLE_SCATTERING_LUT_WIDTH, MULTIPLE_SCATTERING_LUT_HEIGHT);
-    let sums: Vec<(Spectrum, Spectrum)> = (0..w * h)
+    let moments: Vec<Moments> = (0..w * h)
         .into_par_iter()
         .map(|k| {
             let (u, v) = (((k % w) as f64 + 0.5) / w as f64, ((k / w) as f64 + 0.5) / h as f64);
@@ -464,7 +496,8 @@ fn gather_order(
             // The sun lies in the xz plane, so the field is mirror-symmetric in φ ↦ −φ: integrate
             // φ over [0, π] and double each weight.
             let d_omega = 4.0 * PI / (MS_SPHERE_MU_SAMPLES * 2 * MS_SPHERE_PHI_SAMPLES) as f64 * 2.0;
-            let (mut mean, mut dipole) = (Spectrum::ZERO, Spectrum::ZERO);
+            // The point is on the z axis and the sun in the xz plane, +x toward its azimuth.
+            let mut m = Moments::default();
             for i in 0..MS_SPHERE_MU_SAMPLES {
                 let mu = 1.0 - 2.0 * (i as f64 + 0.5) / MS_SPHERE_MU_SAMPLES as f64;
                 let sin_theta = (1.0 - mu * mu).sqrt();
@@ -472,14 +505,15 @@ fn gather_order(
                     let phi = PI * (j as f64 + 0.5) / MS_SPHERE_PHI_SAMPLES as f64;
                     let omega = Direction::new(sin_theta * phi.cos(), sin_theta * phi.sin(), mu);
                     let l = order_radiance(atmosphere, tables, albedo, x, omega, omega_s, source, ground);
-                    mean += l * (P_U * d_omega);
-                    dipole += l * (3.0 * P_U * mu * d_omega);
+                    m.mean += l * (P_U * d_omega);
+                    m.dipole[0] += l * (3.0 * P_U * mu * d_omega);
+                    m.dipole[1] += l * (3.0 * P_U * omega.x * d_omega);
                 }
             }
-            (mean, dipole)
+            m
         })
         .collect();
-    OrderTable::from_sums(w, h, &sums)
+    OrderTable::from_moments(w, h, &moments)
 }
 
 /// L_n(x, ω): the order's source marched along ω, and the ground it reaches lit by E_{n−1}.
@@ -657,8 +691,7 @@ fn march_planet_ray(
         let mu_s = p.dot(omega_s) / r_p;
         let source = match source {
             RaySource::Sun => medium.sigma_s_phase * tables.transmittance_to_top(r_p, mu_s),
-            // Toward x the light travels along −ω: a viewer at x looks along ω.
-            RaySource::Order(order) => order.source(rb, rt, r_p, mu_s, p.dot(omega) / r_p, &medium),
+            RaySource::Order(order) => medium.sigma_s * order.mean(rb, rt, r_p, mu_s),
         };
         let step = beer_lambert(medium.sigma_t * dt);
         radiance += throughput * integrate_step(source, medium.sigma_t, step, dt);

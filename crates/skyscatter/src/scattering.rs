@@ -343,13 +343,7 @@ impl Context {
                     }
                     MultipleScatteringMode::Lut => {
                         if let Some(tables) = own_tables {
-                            s += tables.multiple_scattering_source(
-                                r,
-                                rel.dot(omega_s) / r,
-                                rel.dot(dir) / r,
-                                medium.sigma_s,
-                                medium.sigma_s_mean_cosine,
-                            ) * others;
+                            s += tables.multiple_scattering_source(rel, dir, omega_s, &medium) * others;
                         }
                     }
                 }

@@ -114,6 +114,28 @@ fn the_reference_deficit_against_cdisort_is_the_spherical_geometry() {
     assert!(max <= 0.01, "{errors:?}");
 }
 
+/// The LUT path's sky irradiance against the reference path tracer's (spherical both, the same
+/// 64 × 32 panorama, so that the quadrature is common): the 1.5 % per channel, sun
+/// zenith 0–80°, both grounds. Measured 0.988–1.001 (at 128 × 64: 0.989–1.001). Hillaire's
+/// isotropic series was 0.972–1.031 here: 2–3 % low under a sun 80° from the zenith (the air
+/// above a point is lit better than the point), and over the 0.3 ground 2–3 % high in the red
+/// (the aerosols' forward scattering of the ground's light, treated as isotropic).
+#[test]
+fn lut_sky_irradiance_matches_the_reference() {
+    let mut worst = 0.0f64;
+    for albedo in [0.0, 0.3] {
+        for sz in [0.0, 40.0, 80.0] {
+            let lut = probe(&ground_scene(albedo, sz, MultipleScatteringMode::Lut), 64).sky.irradiance_horizontal;
+            let reference =
+                probe(&ground_scene(albedo, sz, MultipleScatteringMode::Reference), 64).sky.irradiance_horizontal;
+            let ratio = lut / reference;
+            eprintln!("a {albedo} θ0 {sz}: lut / reference {:.4} {:.4} {:.4}", ratio.x, ratio.y, ratio.z);
+            worst = worst.max((ratio - Spectrum::ONE).abs().max_element());
+        }
+    }
+    assert!(worst <= 0.015, "worst {worst}");
+}
+
 /// The panorama's own quadrature of the irradiance on a surface facing `n`.
 fn quadrature_irradiance(width: u32, height: u32, pixels: &[[f32; 3]], n: Direction) -> Spectrum {
     let mut e = Spectrum::ZERO;

@@ -61,7 +61,7 @@ fn step_source(i: u32, rel: Position, dir: Direction) -> StepSource {
             let below = transmittance_to_top(i, a.bottom_radius, 1.0) / max(transmittance_to_top(i, r, 1.0), Spectrum(1e-30));
             s += approximate_ground_light(medium.sigma_s, body.albedo.xyz, e_ground, min(below, Spectrum(1.0))) * others;
         } else if (MULTIPLE_SCATTERING_MODE == MULTIPLE_SCATTERING_LUT) {
-            s += multiple_scattering_source(i, r, dot(rel, omega_s) / r, dot(rel, dir) / r, medium.sigma_s, medium.sigma_s_mean_cosine) * others;
+            s += multiple_scattering_source(i, rel, dir, omega_s, medium) * others;
         }
         out.source += s * light.irradiance.xyz;
     }

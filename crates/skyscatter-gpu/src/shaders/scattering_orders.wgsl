@@ -1,21 +1,22 @@
 // Passes: the scattering orders one by one (`ScatteringOrders::build`), then Ψ_ms, its dipole
 // and the ground's sky irradiance from their sum (`Pass::atmosphere_tables` lists the order).
 //
-// Each order's light around the MS LUT's points, L ≈ A + B μ, and its irradiance on the ground
-// live in `scattering_orders`, a storage buffer laid out per body (in vec4s, xyz used):
+// Each order's light around the MS LUT's points (`Moments`: its mean A and its dipole B⃗ by the
+// vertical and the sunward component) and its irradiance on the ground live in
+// `scattering_orders`, a storage buffer laid out per body (in vec4s, xyz used):
 //
-//   [ORDER_SLOT(s) + 2k]      ln A of texel k of slot s (two slots: order n is in slot n % 2)
-//   [ORDER_SLOT(s) + 2k + 1]  B/A
-//   [PSI_SUM + 2k], [+ 1]     Σ A, Σ B over the orders so far
-//   [GROUND_SLOT(s) + k]      E_n of ground-irradiance texel k, order n in slot n % 2
-//   [GROUND_SUM + k]          Σ E_n
+//   [order_slot(s) + 3k]          ln A of texel k of slot s (two slots: order n is in n % 2)
+//   [order_slot(s) + 3k + 1, + 2] B_vertical/A, B_sunward/A
+//   [PSI_SUM + 3k], [+ 1], [+ 2]  Σ A, Σ B_vertical, Σ B_sunward over the orders so far
+//   [ground_slot(s) + k]          E_n of ground-irradiance texel k, order n in slot n % 2
+//   [GROUND_SUM + k]              Σ E_n
 //
 // A pass reads one slot and writes the other, so no texel is read and written by one dispatch.
 
 const ORDER_TEXELS: u32 = MULTIPLE_SCATTERING_LUT_WIDTH * MULTIPLE_SCATTERING_LUT_HEIGHT;
-const PSI_SUM: u32 = 4u * ORDER_TEXELS;
-const GROUND_SUM: u32 = 6u * ORDER_TEXELS + 2u * GROUND_IRRADIANCE_SIZE;
-const ORDERS_STRIDE: u32 = 6u * ORDER_TEXELS + 3u * GROUND_IRRADIANCE_SIZE;
+const PSI_SUM: u32 = 6u * ORDER_TEXELS;
+const GROUND_SUM: u32 = 9u * ORDER_TEXELS + 2u * GROUND_IRRADIANCE_SIZE;
+const ORDERS_STRIDE: u32 = 9u * ORDER_TEXELS + 3u * GROUND_IRRADIANCE_SIZE;
 /// The slot marker of the sun's own light (L_1's source, `OrderSource::Sun`).
 const SUN_SOURCE: u32 = 2u;
 
@@ -23,35 +24,32 @@ const MS_SPHERE_DIRECTIONS: u32 = MS_SPHERE_MU_SAMPLES * MS_SPHERE_PHI_SAMPLES;
 const GROUND_IRRADIANCE_DIRECTIONS: u32 = GROUND_IRRADIANCE_MU_SAMPLES * GROUND_IRRADIANCE_PHI_SAMPLES;
 
 fn order_slot(layer: u32, slot: u32) -> u32 {
-    return layer * ORDERS_STRIDE + slot * 2u * ORDER_TEXELS;
+    return layer * ORDERS_STRIDE + slot * 3u * ORDER_TEXELS;
 }
 
 fn ground_slot(layer: u32, slot: u32) -> u32 {
-    return layer * ORDERS_STRIDE + 6u * ORDER_TEXELS + slot * GROUND_IRRADIANCE_SIZE;
+    return layer * ORDERS_STRIDE + 9u * ORDER_TEXELS + slot * GROUND_IRRADIANCE_SIZE;
 }
 
-/// (A, B) of texel k of a slot.
-fn order_texel(layer: u32, slot: u32, k: u32) -> array<Spectrum, 2> {
-    let base = order_slot(layer, slot) + 2u * k;
+/// The moments of texel k of a slot: A, B_vertical, B_sunward (`OrderTable::texel`).
+fn order_texel(layer: u32, slot: u32, k: u32) -> array<Spectrum, 3> {
+    let base = order_slot(layer, slot) + 3u * k;
     let a = exp_from_log_table(scattering_orders[base].xyz);
-    return array<Spectrum, 2>(a, a * scattering_orders[base + 1u].xyz);
+    return array<Spectrum, 3>(a, a * scattering_orders[base + 1u].xyz, a * scattering_orders[base + 2u].xyz);
 }
 
-/// `OrderTable::source`: the order's light at (r, μ_s) scattered toward a viewer along vertical
-/// cosine `mu_view`, ln A and B/A each interpolated bilinearly.
-fn order_source(layer: u32, slot: u32, r: Length, mu_s: Number, mu_view: Number, medium: MediumSample) -> Spectrum {
+/// `OrderTable::mean`: the order's A at (r, μ_s), ln A interpolated bilinearly.
+fn order_mean(layer: u32, slot: u32, r: Length, mu_s: Number) -> Spectrum {
     let a = &scene.bodies[layer].atmosphere;
     let uv = multiple_scattering_uv_from_r_mu_s(a.bottom_radius, a.top_radius, r, mu_s);
     let size = vec2<u32>(MULTIPLE_SCATTERING_LUT_WIDTH, MULTIPLE_SCATTERING_LUT_HEIGHT);
     let t = bilinear_taps(uv, size, 0u, MULTIPLE_SCATTERING_LUT_HEIGHT - 1u);
     let base = order_slot(layer, slot);
-    let k00 = base + 2u * (t.lo.y * size.x + t.lo.x);
-    let k10 = base + 2u * (t.lo.y * size.x + t.hi.x);
-    let k01 = base + 2u * (t.hi.y * size.x + t.lo.x);
-    let k11 = base + 2u * (t.hi.y * size.x + t.hi.x);
-    let log_mean = bilinear_mix(scattering_orders[k00].xyz, scattering_orders[k10].xyz, scattering_orders[k01].xyz, scattering_orders[k11].xyz, t.f);
-    let ratio = bilinear_mix(scattering_orders[k00 + 1u].xyz, scattering_orders[k10 + 1u].xyz, scattering_orders[k01 + 1u].xyz, scattering_orders[k11 + 1u].xyz, t.f);
-    return dipole_source(exp_from_log_table(log_mean), ratio, mu_view, medium.sigma_s, medium.sigma_s_mean_cosine);
+    let a00 = scattering_orders[base + 3u * (t.lo.y * size.x + t.lo.x)].xyz;
+    let a10 = scattering_orders[base + 3u * (t.lo.y * size.x + t.hi.x)].xyz;
+    let a01 = scattering_orders[base + 3u * (t.hi.y * size.x + t.lo.x)].xyz;
+    let a11 = scattering_orders[base + 3u * (t.hi.y * size.x + t.hi.x)].xyz;
+    return exp_from_log_table(bilinear_mix(a00, a10, a01, a11, t.f));
 }
 
 /// `sample_mu_s_log_table` on a ground slot: E at μ_s, interpolated in the logarithm.
@@ -101,8 +99,7 @@ fn march_planet_ray(layer: u32, x: Position, omega: Direction, omega_s: Directio
         if (source == SUN_SOURCE) {
             s = medium.sigma_s_phase * transmittance_to_top(layer, r_p, mu_s);
         } else {
-            // Toward x the light travels along −ω: a viewer at x looks along ω.
-            s = order_source(layer, source, r_p, mu_s, dot(p, omega) / r_p, medium);
+            s = medium.sigma_s * order_mean(layer, source, r_p, mu_s);
         }
         let step_transmittance = beer_lambert(medium.sigma_t * dt);
         out.radiance += out.throughput * integrate_step(s, medium.sigma_t, step_transmittance, dt);
@@ -112,7 +109,8 @@ fn march_planet_ray(layer: u32, x: Position, omega: Direction, omega_s: Directio
 }
 
 var<workgroup> partial_mean: array<vec3<f32>, MS_SPHERE_DIRECTIONS>;
-var<workgroup> partial_dipole: array<vec3<f32>, MS_SPHERE_DIRECTIONS>;
+var<workgroup> partial_vertical: array<vec3<f32>, MS_SPHERE_DIRECTIONS>;
+var<workgroup> partial_sunward: array<vec3<f32>, MS_SPHERE_DIRECTIONS>;
 
 /// `gather_order`: one workgroup per texel and layer, one invocation per direction of the
 /// sphere. Reads the order in slot `source` (or the sun) and the ground's E in `ground`
@@ -153,30 +151,35 @@ fn gather_order(group: vec3<u32>, lid: u32, source: u32, ground: u32, target_slo
             }
             l += ray.throughput * e * body.albedo.xyz / PI;
         }
+        // The point is on the z axis and the sun in the xz plane, +x toward its azimuth.
         partial_mean[lid] = l * (P_U * d_omega);
-        partial_dipole[lid] = l * (3.0 * P_U * mu * d_omega);
+        partial_vertical[lid] = l * (3.0 * P_U * mu * d_omega);
+        partial_sunward[lid] = l * (3.0 * P_U * omega.x * d_omega);
     }
     workgroupBarrier();
     if (valid && lid == 0u) {
         // In a fixed order, so a rebuild gives the same bits.
         var a = Spectrum(0.0);
-        var b = Spectrum(0.0);
+        var b_vertical = Spectrum(0.0);
+        var b_sunward = Spectrum(0.0);
         for (var n = 0u; n < MS_SPHERE_DIRECTIONS; n++) {
             a += partial_mean[n];
-            b += partial_dipole[n];
+            b_vertical += partial_vertical[n];
+            b_sunward += partial_sunward[n];
         }
         let k = group.y * MULTIPLE_SCATTERING_LUT_WIDTH + group.x;
-        let out = order_slot(layer, target_slot) + 2u * k;
+        let out = order_slot(layer, target_slot) + 3u * k;
         scattering_orders[out] = vec4<f32>(log_for_table(a), 0.0);
-        scattering_orders[out + 1u] = vec4<f32>(dipole_ratio(a, b), 0.0);
-        let sum = layer * ORDERS_STRIDE + PSI_SUM + 2u * k;
-        if (first) {
-            scattering_orders[sum] = vec4<f32>(0.0);
-            scattering_orders[sum + 1u] = vec4<f32>(0.0);
-        } else {
-            let read = order_texel(layer, source, k);
-            scattering_orders[sum] += vec4<f32>(read[0], 0.0);
-            scattering_orders[sum + 1u] += vec4<f32>(read[1], 0.0);
+        scattering_orders[out + 1u] = vec4<f32>(dipole_ratio(a, b_vertical), 0.0);
+        scattering_orders[out + 2u] = vec4<f32>(dipole_ratio(a, b_sunward), 0.0);
+        let sum = layer * ORDERS_STRIDE + PSI_SUM + 3u * k;
+        let read = order_texel(layer, source, k);
+        for (var c = 0u; c < 3u; c++) {
+            if (first) {
+                scattering_orders[sum + c] = vec4<f32>(0.0);
+            } else {
+                scattering_orders[sum + c] += vec4<f32>(read[c], 0.0);
+            }
         }
     }
 }
@@ -301,11 +304,14 @@ fn finish_orders(group: vec3<u32>, lid: u32, orders: u32) {
     let tail = Spectrum(1.0) / (Spectrum(1.0) - rho);
     let k = group.y * MULTIPLE_SCATTERING_LUT_WIDTH + lid;
     let g = order_texel(layer, last, k);
-    let sum = layer * ORDERS_STRIDE + PSI_SUM + 2u * k;
+    let sum = layer * ORDERS_STRIDE + PSI_SUM + 3u * k;
     let a = scattering_orders[sum].xyz + g[0] * tail;
-    let b = scattering_orders[sum + 1u].xyz + g[1] * tail;
+    let h = MULTIPLE_SCATTERING_LUT_HEIGHT;
     textureStore(multiple_scattering_lut_out, vec2<u32>(lid, group.y), layer, vec4<f32>(log_for_table(a), 1.0));
-    textureStore(multiple_scattering_lut_out, vec2<u32>(lid, group.y + MULTIPLE_SCATTERING_LUT_HEIGHT), layer, vec4<f32>(dipole_ratio(a, b), 1.0));
+    for (var c = 1u; c < 3u; c++) {
+        let b = scattering_orders[sum + c].xyz + g[c] * tail;
+        textureStore(multiple_scattering_lut_out, vec2<u32>(lid, group.y + c * h), layer, vec4<f32>(dipole_ratio(a, b), 1.0));
+    }
     for (var e = k; e < GROUND_IRRADIANCE_SIZE; e += ORDER_TEXELS) {
         let e_last = scattering_orders[ground_slot(layer, before) + e].xyz;
         let e_sky = scattering_orders[layer * ORDERS_STRIDE + GROUND_SUM + e].xyz + e_last * rho * tail;
