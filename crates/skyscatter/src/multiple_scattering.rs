@@ -302,18 +302,20 @@ pub const MIN_SCATTERING_ORDERS: usize = 6;
 pub const ORDERS_PER_OPTICAL_DEPTH: f64 = 5.0;
 pub const MAX_SCATTERING_ORDERS: usize = 32;
 
-/// The orders of scattered light, each from the one before, in the approximation of Hillaire
-/// 2020 §5.5 that the light a point scatters after its first event is isotropic and depends on
-/// its radius and sun zenith cosine only (the planet-only model: one sun, a uniform ground).
+/// The orders of scattered light, each from the one before, in the spirit of Hillaire 2020
+/// §5.5: the light a point scatters after its first event depends on its radius and sun zenith
+/// cosine only (the planet-only model: one sun, a uniform ground), and is kept as its first two
+/// moments (the mean A_n and the dipole B⃗_n of L_{n−1} around the point, `Moments`).
 ///
 /// L_n is the radiance after exactly n events (a scattering or a ground reflection); its
-/// source at a point is σ_s S_n, with S_1 = p(ν) T_sun (the true phase functions) and, for
-/// n ≥ 2, the isotropic S_n = G_n = (1/4π) ∫_4π L_{n−1} dω (`gather_order`):
+/// source at a point, toward a viewer looking along v, is S_1 = Σ_c σ_s,c p_c(ν) T_sun (the
+/// true phase functions) and, for n ≥ 2, S_n = Σ_c σ_s,c (A_n + ḡ_c B⃗_n·v) (`gather_order`,
+/// `dipole_source`):
 ///
 /// ```text
-///   L_n(x, ω) = ∫ T(x, y) σ_s(y) S_n(y) dt + T(x, g) (a/π) E_{n−1}(g),   E_0 = T_sun μ_g⁺,
+///   L_n(x, ω) = ∫ T(x, y) S_n(y) dt + T(x, g) (a/π) E_{n−1}(g),   E_0 = T_sun μ_g⁺,
 ///   E_n(μ_s)  = ∫_up L_n μ dω                          (the ground's irradiance of order n)
-///   Ψ_ms = Σ_{n≥2} G_n,   E_sky = Σ_{n≥1} E_n.
+///   Ψ_ms = Σ_{n≥2} A_n,  Ψ⃗_B = Σ_{n≥2} B⃗_n,  E_sky = Σ_{n≥1} E_n.
 /// ```
 ///
 /// Hillaire sums the orders from the second on as L_2nd/(1 − f_ms), f_ms the share of isotropic
@@ -331,15 +333,15 @@ pub const MAX_SCATTERING_ORDERS: usize = 32;
 /// order's is brightest round the sun, and a forward phase function (aerosols, g ≈ 0.6–0.8)
 /// passes either on in its own direction. Each order's light is kept as its mean and its
 /// dipole, L ≈ A + B⃗·ω (B⃗ in the vertical plane of the sun, by symmetry: a vertical and a
-/// sunward component), and the sum's light scattered toward a viewer looking along v is
-/// A + ḡ B⃗·v for a phase function of mean cosine ḡ (`dipole_source`). Treated as isotropic
-/// there, the aerosols over a 0.3-albedo ground sent 8 % too much of its light back down in the
-/// red (2 % of the sky's irradiance). From one order to the next the light is passed on
-/// isotropically, as in Hillaire's method: measured against the reference path tracer, the
-/// dipole there changes Earth's sky by < 0.02 % and makes Mars' (dust of optical depth 0.5,
-/// g = 0.63–0.72) worse, the sky 90° from a 30° sun 0.611 blue/red against 0.596 without it and
-/// 0.526 in the reference: a two-term field cannot hold the narrow multiply scattered aureole
-/// of such dust, which only a δ-scaled transport would.
+/// sunward component), and a phase function of mean cosine ḡ scatters it toward a viewer
+/// looking along v as A + ḡ B⃗·v (`dipole_source`), from one order to the next and toward the
+/// camera alike. Treated as isotropic, the aerosols over a 0.3-albedo ground sent 8 % too much
+/// of its light back down in the red (2 % of the sky's irradiance there). Used toward the
+/// camera only, the dipole made the white furnace send up 1.004 of its light at ten times
+/// Earth's air: the ground's light and the sky's must come from the same transport. What a
+/// two-term field cannot hold is the narrow multiply scattered aureole of thick dust (Mars:
+/// optical depth 0.5, g = 0.63–0.72), which only a δ-scaled transport would: there the sky 90°
+/// from a 30° sun is 0.611 blue/red against 0.526 in the reference path tracer.
 pub struct ScatteringOrders {
     /// Σ_{n≥2} of the orders' light: Ψ_ms and its dipole.
     pub psi: OrderTable,
@@ -399,10 +401,21 @@ impl OrderTable {
         Moments { mean: a, dipole: [a * self.dipole_ratio[0].data[k], a * self.dipole_ratio[1].data[k]] }
     }
 
-    /// The order's mean A at radius r and sun zenith cosine μ_s: the next order's isotropic
-    /// source per unit σ_s (`ScatteringOrders` says why without the dipole). units: sr⁻¹.
-    fn mean(&self, rb: Length, rt: Length, r: Length, mu_s: Number) -> Spectrum {
-        sample_r_mu_s_log_table(&self.log_mean, rb, rt, r, mu_s)
+    /// The order's light scattered at `rel` toward a viewer along `view` (`dipole_source`).
+    fn source(
+        &self,
+        rb: Length,
+        rt: Length,
+        rel: Position,
+        view: Direction,
+        omega_s: Direction,
+        medium: &MediumSample,
+    ) -> Spectrum {
+        let r = rel.length();
+        let (u, v) = multiple_scattering_uv_from_r_mu_s(rb, rt, r, rel.dot(omega_s) / r);
+        let mean = exp_from_log_table(self.log_mean.sample(u, v));
+        let ratios = [self.dipole_ratio[0].sample(u, v), self.dipole_ratio[1].sample(u, v)];
+        dipole_source(mean, ratios, view_cosines(rel, view, omega_s), medium)
     }
 }
 
@@ -691,7 +704,8 @@ fn march_planet_ray(
         let mu_s = p.dot(omega_s) / r_p;
         let source = match source {
             RaySource::Sun => medium.sigma_s_phase * tables.transmittance_to_top(r_p, mu_s),
-            RaySource::Order(order) => medium.sigma_s * order.mean(rb, rt, r_p, mu_s),
+            // Toward x the light travels along −ω: a viewer at x looks along ω.
+            RaySource::Order(order) => order.source(rb, rt, p, omega, omega_s, &medium),
         };
         let step = beer_lambert(medium.sigma_t * dt);
         radiance += throughput * integrate_step(source, medium.sigma_t, step, dt);

@@ -124,9 +124,9 @@ fn furnace_range(mode: MultipleScatteringMode, strength: f64) -> (f64, f64) {
 #[test]
 fn lut_returns_what_comes_in() {
     let (lo, hi) = furnace_range(MultipleScatteringMode::Lut, 1.0);
-    assert!(lo >= 0.97 && hi <= 1.01, "lut × 1: {lo:.4}–{hi:.4}");
+    assert!(lo >= 0.97 && hi <= 1.0, "lut × 1: {lo:.4}–{hi:.4}");
     let (lo, hi) = furnace_range(MultipleScatteringMode::Lut, 10.0);
-    assert!(lo >= 0.90 && hi <= 1.03, "lut × 10: {lo:.4}–{hi:.4}");
+    assert!(lo >= 0.90 && hi <= 1.0, "lut × 10: {lo:.4}–{hi:.4}");
 }
 
 /// `approx` never creates energy, even at a hundred times Earth's air, where the writeup's
@@ -179,8 +179,7 @@ fn black_ground_balance() {
         let mu0 = (30.0 * DEG).cos();
         let down = (t.transmittance_to_top(t.bottom_radius, mu0) * mu0 + t.ground_sky_irradiance(mu0)) / mu0;
         eprintln!("black ground × {strength}: reflected {r:.4?} + transmitted {down:.4?} = {:.4?}", r + down);
-        let ceiling = if strength == 1.0 { 1.005 } else { 1.03 };
-        assert!((r + down).max_element() <= ceiling, "× {strength}: {:?}", r + down);
+        assert!((r + down).max_element() <= 1.0, "× {strength}: {:?}", r + down);
     }
 }
 

@@ -38,18 +38,24 @@ fn order_texel(layer: u32, slot: u32, k: u32) -> array<Spectrum, 3> {
     return array<Spectrum, 3>(a, a * scattering_orders[base + 1u].xyz, a * scattering_orders[base + 2u].xyz);
 }
 
-/// `OrderTable::mean`: the order's A at (r, μ_s), ln A interpolated bilinearly.
-fn order_mean(layer: u32, slot: u32, r: Length, mu_s: Number) -> Spectrum {
+/// `OrderTable::source`: the order's light scattered at `rel` toward a viewer along `view`,
+/// ln A and the dipole ratios each interpolated bilinearly.
+fn order_source(layer: u32, slot: u32, rel: Position, view: Direction, omega_s: Direction, medium: MediumSample) -> Spectrum {
     let a = &scene.bodies[layer].atmosphere;
-    let uv = multiple_scattering_uv_from_r_mu_s(a.bottom_radius, a.top_radius, r, mu_s);
+    let r = length(rel);
+    let uv = multiple_scattering_uv_from_r_mu_s(a.bottom_radius, a.top_radius, r, dot(rel, omega_s) / r);
     let size = vec2<u32>(MULTIPLE_SCATTERING_LUT_WIDTH, MULTIPLE_SCATTERING_LUT_HEIGHT);
     let t = bilinear_taps(uv, size, 0u, MULTIPLE_SCATTERING_LUT_HEIGHT - 1u);
     let base = order_slot(layer, slot);
-    let a00 = scattering_orders[base + 3u * (t.lo.y * size.x + t.lo.x)].xyz;
-    let a10 = scattering_orders[base + 3u * (t.lo.y * size.x + t.hi.x)].xyz;
-    let a01 = scattering_orders[base + 3u * (t.hi.y * size.x + t.lo.x)].xyz;
-    let a11 = scattering_orders[base + 3u * (t.hi.y * size.x + t.hi.x)].xyz;
-    return exp_from_log_table(bilinear_mix(a00, a10, a01, a11, t.f));
+    let k00 = base + 3u * (t.lo.y * size.x + t.lo.x);
+    let k10 = base + 3u * (t.lo.y * size.x + t.hi.x);
+    let k01 = base + 3u * (t.hi.y * size.x + t.lo.x);
+    let k11 = base + 3u * (t.hi.y * size.x + t.hi.x);
+    var m: array<Spectrum, 3>;
+    for (var c = 0u; c < 3u; c++) {
+        m[c] = bilinear_mix(scattering_orders[k00 + c].xyz, scattering_orders[k10 + c].xyz, scattering_orders[k01 + c].xyz, scattering_orders[k11 + c].xyz, t.f);
+    }
+    return dipole_source(exp_from_log_table(m[0]), m[1], m[2], view_cosines(rel, view, omega_s), medium);
 }
 
 /// `sample_mu_s_log_table` on a ground slot: E at μ_s, interpolated in the logarithm.
@@ -99,7 +105,8 @@ fn march_planet_ray(layer: u32, x: Position, omega: Direction, omega_s: Directio
         if (source == SUN_SOURCE) {
             s = medium.sigma_s_phase * transmittance_to_top(layer, r_p, mu_s);
         } else {
-            s = medium.sigma_s * order_mean(layer, source, r_p, mu_s);
+            // Toward x the light travels along −ω: a viewer at x looks along ω.
+            s = order_source(layer, source, p, omega, omega_s, medium);
         }
         let step_transmittance = beer_lambert(medium.sigma_t * dt);
         out.radiance += out.throughput * integrate_step(s, medium.sigma_t, step_transmittance, dt);
