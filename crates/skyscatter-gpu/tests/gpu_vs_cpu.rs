@@ -88,9 +88,9 @@ fn sunlit_specialisation_draws_the_general_picture() {
     }
 }
 
-/// Ten times the `earth` preset's air: the tables sum 26 scattering orders there
-/// (`scattering_orders`), where `earth` needs 8 and `mars` 9; the GPU's order passes alternate
-/// two slots, and this and `mars` draw both parities of the finishing pass.
+/// Ten times the `earth` preset's air: the tables sum the most scattering orders there
+/// (`MAX_SCATTERING_ORDERS`, 24), where `earth` needs 8 and `mars` 9; the GPU's order passes
+/// alternate two slots, and this and `mars` draw both parities of the finishing pass.
 #[test]
 fn thick_air_over_a_bright_ground() {
     let mut s = scene("earth", 160, 90);
@@ -100,7 +100,7 @@ fn thick_air_over_a_bright_ground() {
         c.strength *= 10.0;
     }
     let orders = skyscatter::multiple_scattering::scattering_orders(s.bodies[0].atmosphere.as_ref().unwrap());
-    assert_eq!(orders, 26);
+    assert_eq!(orders, skyscatter::multiple_scattering::MAX_SCATTERING_ORDERS);
     check("thick-air", &s, Path::Lut);
 }
 

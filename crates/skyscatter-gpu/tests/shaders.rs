@@ -71,8 +71,9 @@ fn bindings_and_workgroup_sizes_match_the_host() {
             Pass::FirstGroundOrder | Pass::GroundOrderEven | Pass::GroundOrderOdd => {
                 [(GROUND_IRRADIANCE_MU_SAMPLES * GROUND_IRRADIANCE_PHI_SAMPLES) as u32, 1, 1]
             }
-            Pass::FirstScatteringOrder | Pass::ScatteringOrderEven | Pass::ScatteringOrderOdd => {
-                [(MS_SPHERE_MU_SAMPLES * MS_SPHERE_PHI_SAMPLES) as u32, 1, 1]
+            Pass::FirstScatteringOrder => [(MS_SPHERE_MU_SAMPLES * MS_SPHERE_PHI_SAMPLES) as u32, 1, 1],
+            Pass::ScatteringOrderEven | Pass::ScatteringOrderOdd => {
+                [(HIGHER_ORDER_MU_SAMPLES * HIGHER_ORDER_PHI_SAMPLES) as u32, 1, 1]
             }
             Pass::FinishScatteringOrdersEven | Pass::FinishScatteringOrdersOdd => {
                 [MULTIPLE_SCATTERING_LUT_WIDTH as u32, 1, 1]

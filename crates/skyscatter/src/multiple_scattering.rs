@@ -1,33 +1,19 @@
 //! Multiple scattering: the writeup's heuristic (Algorithm 3, `getApproximateMultipleScattering`)
-//! and the physically based LUT of Hillaire 2020 (§5.5), extended so the ground is lit by the
-//! sky's diffuse light as well as the direct sun.
+//! and the physically based tables of the `lut` mode, laid out as Hillaire 2020 (§5.5) lays out
+//! his: the light scattered two or more times, per unit sun irradiance, at each radius r and
+//! sun zenith cosine μ_s (Ψ_ms, read at every step of a march as σ_s Ψ_ms), and the ground's sky
+//! irradiance E_sky(μ_s).
 //!
-//! Hillaire's method. Assume the light scattered two or more times arrives isotropically and
-//! that the neighbourhood of a point sees the same sun zenith cosine μ_s. Then at (r, μ_s)
-//!
-//! ```text
-//!   L_2nd  = ∫_4π L'(x, −ω) p_u dω,   L'(x,v) = ∫ T(x, x−tv) σ_s S p_u dt + T(x, g) (a/π) E_g
-//!   f_ms   = ∫_4π ∫ T(x, x−tv) σ_s p_u dt dω                                   (transfer factor)
-//!   Ψ_ms   = L_2nd · (1 + f_ms + f_ms² + …) = L_2nd / (1 − f_ms),
-//! ```
-//!
-//! with p_u = 1/4π, S the sunlight reaching the scattering point and E_g the irradiance of the
-//! ground point g the ray hits. The in-scattered radiance of all higher orders at a point is then
-//! σ_s Ψ_ms E_sun. As published, E_g = T_sun μ_g E_sun (direct only), which leaves a planet seen
-//! from space 8–19 % dark against an exact solver over a bright ground; here E_g also includes
-//! the sky's own diffuse irradiance E_sky(μ_g), and by every later return of its own light:
-//!
-//! ```text
-//!   E_g = (T_sun μ_g + E_sky) / (1 − a S̄),
-//! ```
-//!
-//! the sum of the ground–sky interreflections (light the ground reflects, the air scatters back
-//! down, the ground reflects again, …), with S̄ the atmosphere's spherical albedo seen from below
-//! (`ground_return`: the downward irradiance, all orders, that a unit-exitance Lambertian ground
-//! gets back), computed in the method's own approximation. A single fixed-point pass without that
-//! sum leaves a conservative atmosphere over a white ground returning 0.90–0.97 of the light it
-//! receives at Earth's optical depth and 0.66–0.82 at ten times it (the white-furnace test,
-//! `tests/energy.rs`); with it, what remains is the isotropic-higher-orders approximation.
+//! Hillaire fills Ψ_ms in one pass: the second order L_2nd, and every later one as the
+//! geometric series L_2nd/(1 − f_ms), f_ms the share of isotropic light a point's neighbourhood
+//! scatters back to it; the ground lit by the direct sun alone. Here the orders are summed one
+//! by one instead (`ScatteringOrders`), each from where the one before put its light, with the
+//! ground lit by each order's own irradiance (so every ground–sky return is in), and each
+//! order's light kept with its dipole, which a forward phase function passes on in its own
+//! direction. Against the reference path tracer this takes the sky's irradiance at the ground
+//! from 0.97–1.03 of the reference's (2–3 % low at a low sun, 2–3 % high in the red over a
+//! bright ground) to 0.99–1.00, and keeps a white furnace at ten times Earth's air below 1
+//! where the series sent up 1.03 of what came in (`tests/lighting.rs`, `tests/energy.rs`).
 
 use crate::atmosphere::{ApproximateMultipleScattering, Atmosphere, MediumSample};
 use crate::density::normalised_height;
@@ -44,6 +30,11 @@ use crate::units::{Direction, Length, Number, Position, Spectrum, PI};
 /// angle) × azimuths over the half-circle [0, π] (the other half is its mirror image).
 pub const MS_SPHERE_MU_SAMPLES: usize = 16;
 pub const MS_SPHERE_PHI_SAMPLES: usize = 8;
+/// The same for the third order on: their light is smoother (spread by two scatterings or
+/// more), and half the azimuths give the same sky irradiance to 10⁻⁴ (a quarter of the
+/// directions, 8 × 4, loses 0.3 %).
+pub const HIGHER_ORDER_MU_SAMPLES: usize = 16;
+pub const HIGHER_ORDER_PHI_SAMPLES: usize = 4;
 /// Steps per ray in the LUT integrals. Hillaire's 20 uniform steps with sample offset 0.3
 /// over-weight the dense lowest layers (its MS term near the ground comes out ~10 % high). The
 /// same 20 steps crowded quadratically toward the densest point, each integrated exactly for
@@ -300,7 +291,7 @@ pub fn scattering_orders(atmosphere: &Atmosphere) -> usize {
 
 pub const MIN_SCATTERING_ORDERS: usize = 6;
 pub const ORDERS_PER_OPTICAL_DEPTH: f64 = 5.0;
-pub const MAX_SCATTERING_ORDERS: usize = 32;
+pub const MAX_SCATTERING_ORDERS: usize = 24;
 
 /// The orders of scattered light, each from the one before, in the spirit of Hillaire 2020
 /// §5.5: the light a point scatters after its first event depends on its radius and sun zenith
@@ -438,7 +429,7 @@ impl ScatteringOrders {
     pub fn build(atmosphere: &Atmosphere, albedo: Spectrum, tables: &AtmosphereTables) -> Self {
         let (w, h) = (MULTIPLE_SCATTERING_LUT_WIDTH, MULTIPLE_SCATTERING_LUT_HEIGHT);
         // L_1: G_2 from the sunlight scattered once and the direct light the ground reflects.
-        let mut g = gather_order(atmosphere, tables, albedo, OrderSource::Sun, GroundLight::Direct);
+        let mut g = gather_order(atmosphere, tables, albedo, OrderSource::Sun, GroundLight::Direct, FIRST_ORDER_SPHERE);
         let mut e_previous = ground_order(atmosphere, tables, OrderSource::Sun);
         let mut psi = vec![Moments::default(); w * h];
         let mut e_sky = e_previous.clone();
@@ -454,8 +445,14 @@ impl ScatteringOrders {
             // State: g = G_n, e_previous = E_{n−1}.
             add(&mut psi, &g, Spectrum::ONE);
             e_last = ground_order(atmosphere, tables, OrderSource::Order(&g));
-            let g_next =
-                gather_order(atmosphere, tables, albedo, OrderSource::Order(&g), GroundLight::Table(&e_previous));
+            let g_next = gather_order(
+                atmosphere,
+                tables,
+                albedo,
+                OrderSource::Order(&g),
+                GroundLight::Table(&e_previous),
+                HIGHER_ORDER_SPHERE,
+            );
             mean_sum_previous = mean_sum(&g);
             for (s, e) in e_sky.iter_mut().zip(&e_last) {
                 *s += *e;
@@ -479,6 +476,11 @@ impl ScatteringOrders {
 /// all but 0.1 % of its light per order (it cannot keep it all: light escapes at the top).
 pub const MAX_ORDER_RATIO: f64 = 0.999;
 
+/// The sphere quadratures (zenith bands × azimuths over [0, π]) of the second order's gather and
+/// of the later ones'.
+const FIRST_ORDER_SPHERE: (usize, usize) = (MS_SPHERE_MU_SAMPLES, MS_SPHERE_PHI_SAMPLES);
+const HIGHER_ORDER_SPHERE: (usize, usize) = (HIGHER_ORDER_MU_SAMPLES, HIGHER_ORDER_PHI_SAMPLES);
+
 /// The source of the rays of one order.
 #[derive(Clone, Copy)]
 enum OrderSource<'a> {
@@ -495,6 +497,7 @@ fn gather_order(
     albedo: Spectrum,
     source: OrderSource,
     ground: GroundLight,
+    (n_mu, n_phi): (usize, usize),
 ) -> OrderTable {
     use rayon::prelude::*;
     let (rb, rt) = (atmosphere.bottom_radius, atmosphere.top_radius);
@@ -508,14 +511,14 @@ fn gather_order(
             let omega_s = Direction::new((1.0 - mu_s * mu_s).max(0.0).sqrt(), 0.0, mu_s);
             // The sun lies in the xz plane, so the field is mirror-symmetric in φ ↦ −φ: integrate
             // φ over [0, π] and double each weight.
-            let d_omega = 4.0 * PI / (MS_SPHERE_MU_SAMPLES * 2 * MS_SPHERE_PHI_SAMPLES) as f64 * 2.0;
+            let d_omega = 4.0 * PI / (n_mu * 2 * n_phi) as f64 * 2.0;
             // The point is on the z axis and the sun in the xz plane, +x toward its azimuth.
             let mut m = Moments::default();
-            for i in 0..MS_SPHERE_MU_SAMPLES {
-                let mu = 1.0 - 2.0 * (i as f64 + 0.5) / MS_SPHERE_MU_SAMPLES as f64;
+            for i in 0..n_mu {
+                let mu = 1.0 - 2.0 * (i as f64 + 0.5) / n_mu as f64;
                 let sin_theta = (1.0 - mu * mu).sqrt();
-                for j in 0..MS_SPHERE_PHI_SAMPLES {
-                    let phi = PI * (j as f64 + 0.5) / MS_SPHERE_PHI_SAMPLES as f64;
+                for j in 0..n_phi {
+                    let phi = PI * (j as f64 + 0.5) / n_phi as f64;
                     let omega = Direction::new(sin_theta * phi.cos(), sin_theta * phi.sin(), mu);
                     let l = order_radiance(atmosphere, tables, albedo, x, omega, omega_s, source, ground);
                     m.mean += l * (P_U * d_omega);

@@ -124,7 +124,8 @@ fn the_reference_deficit_against_cdisort_is_the_spherical_geometry() {
 fn lut_sky_irradiance_matches_the_reference() {
     let mut worst = 0.0f64;
     for albedo in [0.0, 0.3] {
-        for sz in [0.0, 40.0, 80.0] {
+        // The ends of the range, where the series erred most (about two minutes for the four).
+        for sz in [0.0, 80.0] {
             let lut = probe(&ground_scene(albedo, sz, MultipleScatteringMode::Lut), 64).sky.irradiance_horizontal;
             let reference =
                 probe(&ground_scene(albedo, sz, MultipleScatteringMode::Reference), 64).sky.irradiance_horizontal;

@@ -21,6 +21,7 @@ const ORDERS_STRIDE: u32 = 9u * ORDER_TEXELS + 3u * GROUND_IRRADIANCE_SIZE;
 const SUN_SOURCE: u32 = 2u;
 
 const MS_SPHERE_DIRECTIONS: u32 = MS_SPHERE_MU_SAMPLES * MS_SPHERE_PHI_SAMPLES;
+const HIGHER_ORDER_DIRECTIONS: u32 = HIGHER_ORDER_MU_SAMPLES * HIGHER_ORDER_PHI_SAMPLES;
 const GROUND_IRRADIANCE_DIRECTIONS: u32 = GROUND_IRRADIANCE_MU_SAMPLES * GROUND_IRRADIANCE_PHI_SAMPLES;
 
 fn order_slot(layer: u32, slot: u32) -> u32 {
@@ -122,8 +123,9 @@ var<workgroup> partial_sunward: array<vec3<f32>, MS_SPHERE_DIRECTIONS>;
 /// `gather_order`: one workgroup per texel and layer, one invocation per direction of the
 /// sphere. Reads the order in slot `source` (or the sun) and the ground's E in `ground`
 /// (SUN_SOURCE: the direct beam), writes the next order into `target_slot`, and adds the order read
-/// to the sums (`first`: starts them at 0).
-fn gather_order(group: vec3<u32>, lid: u32, source: u32, ground: u32, target_slot: u32, first: bool) {
+/// to the sums (`first`: starts them at 0). The sphere has `n_mu` × `n_phi` directions, one per
+/// invocation (`FIRST_ORDER_SPHERE`, `HIGHER_ORDER_SPHERE`).
+fn gather_order(group: vec3<u32>, lid: u32, source: u32, ground: u32, target_slot: u32, first: bool, n_mu: u32, n_phi: u32) {
     let layer = group.z;
     let valid = layer < scene.body_count && scene.bodies[layer].has_atmosphere != 0u;
     if (valid) {
@@ -137,12 +139,12 @@ fn gather_order(group: vec3<u32>, lid: u32, source: u32, ground: u32, target_slo
         let mu_s = r_mu_s.y;
         let omega_s = Direction(sqrt(max((1.0 - mu_s) * (1.0 + mu_s), 0.0)), 0.0, mu_s);
         // φ over [0, π] with doubled weights: the sun lies in the xz plane.
-        let d_omega = 4.0 * PI / f32(MS_SPHERE_MU_SAMPLES * 2u * MS_SPHERE_PHI_SAMPLES) * 2.0;
-        let i = lid / MS_SPHERE_PHI_SAMPLES;
-        let j = lid % MS_SPHERE_PHI_SAMPLES;
-        let mu = 1.0 - 2.0 * (f32(i) + 0.5) / f32(MS_SPHERE_MU_SAMPLES);
+        let d_omega = 4.0 * PI / f32(n_mu * 2u * n_phi) * 2.0;
+        let i = lid / n_phi;
+        let j = lid % n_phi;
+        let mu = 1.0 - 2.0 * (f32(i) + 0.5) / f32(n_mu);
         let sin_theta = sqrt(max((1.0 - mu) * (1.0 + mu), 0.0));
-        let phi = PI * (f32(j) + 0.5) / f32(MS_SPHERE_PHI_SAMPLES);
+        let phi = PI * (f32(j) + 0.5) / f32(n_phi);
         let omega = Direction(sin_theta * cos(phi), sin_theta * sin(phi), mu);
         set_ray_phase_values(layer, 0u, dot(omega, omega_s));
         let ray = march_planet_ray(layer, x, omega, omega_s, source);
@@ -169,7 +171,7 @@ fn gather_order(group: vec3<u32>, lid: u32, source: u32, ground: u32, target_slo
         var a = Spectrum(0.0);
         var b_vertical = Spectrum(0.0);
         var b_sunward = Spectrum(0.0);
-        for (var n = 0u; n < MS_SPHERE_DIRECTIONS; n++) {
+        for (var n = 0u; n < n_mu * n_phi; n++) {
             a += partial_mean[n];
             b_vertical += partial_vertical[n];
             b_sunward += partial_sunward[n];
@@ -243,7 +245,7 @@ fn ground_order(group: vec3<u32>, lid: u32, source: u32, target_slot: u32, first
 // L_1: G_2 into slot 0 from the sun and the direct beam on the ground; E_1 into ground slot 1.
 @compute @workgroup_size(MS_SPHERE_DIRECTIONS, 1, 1)
 fn gather_first_order(@builtin(workgroup_id) group: vec3<u32>, @builtin(local_invocation_index) lid: u32) {
-    gather_order(group, lid, SUN_SOURCE, SUN_SOURCE, 0u, true);
+    gather_order(group, lid, SUN_SOURCE, SUN_SOURCE, 0u, true, MS_SPHERE_MU_SAMPLES, MS_SPHERE_PHI_SAMPLES);
 }
 
 @compute @workgroup_size(GROUND_IRRADIANCE_DIRECTIONS, 1, 1)
@@ -263,14 +265,14 @@ fn ground_order_odd(@builtin(workgroup_id) group: vec3<u32>, @builtin(local_invo
     ground_order(group, lid, 1u, 1u, false);
 }
 
-@compute @workgroup_size(MS_SPHERE_DIRECTIONS, 1, 1)
+@compute @workgroup_size(HIGHER_ORDER_DIRECTIONS, 1, 1)
 fn gather_order_even(@builtin(workgroup_id) group: vec3<u32>, @builtin(local_invocation_index) lid: u32) {
-    gather_order(group, lid, 0u, 1u, 1u, false);
+    gather_order(group, lid, 0u, 1u, 1u, false, HIGHER_ORDER_MU_SAMPLES, HIGHER_ORDER_PHI_SAMPLES);
 }
 
-@compute @workgroup_size(MS_SPHERE_DIRECTIONS, 1, 1)
+@compute @workgroup_size(HIGHER_ORDER_DIRECTIONS, 1, 1)
 fn gather_order_odd(@builtin(workgroup_id) group: vec3<u32>, @builtin(local_invocation_index) lid: u32) {
-    gather_order(group, lid, 1u, 0u, 0u, false);
+    gather_order(group, lid, 1u, 0u, 0u, false, HIGHER_ORDER_MU_SAMPLES, HIGHER_ORDER_PHI_SAMPLES);
 }
 
 var<workgroup> partial_last: array<vec3<f32>, MULTIPLE_SCATTERING_LUT_WIDTH>;
