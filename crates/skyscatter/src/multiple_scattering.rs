@@ -8,12 +8,13 @@
 //! geometric series L_2nd/(1 − f_ms), f_ms the share of isotropic light a point's neighbourhood
 //! scatters back to it; the ground lit by the direct sun alone. Here the orders are summed one
 //! by one instead (`ScatteringOrders`), each from where the one before put its light, with the
-//! ground lit by each order's own irradiance (so every ground–sky return is in), and each
-//! order's light kept with its dipole, which a forward phase function passes on in its own
-//! direction. Against the reference path tracer this takes the sky's irradiance at the ground
-//! from 0.97–1.03 of the reference's (2–3 % low at a low sun, 2–3 % high in the red over a
-//! bright ground) to 0.99–1.00, and keeps a white furnace at ten times Earth's air below 1
-//! where the series sent up 1.03 of what came in (`tests/lighting.rs`, `tests/energy.rs`).
+//! ground lit by each order's own irradiance (so every ground–sky return is in), and the
+//! ground's reflected light kept with its dipole, which a forward phase function passes on
+//! upward. Against the reference path tracer this takes the sky's irradiance at the ground from
+//! 0.97–1.03 of the reference's (2–3 % low at a low sun, 2–3 % high in the red over a bright
+//! ground) to 0.99–1.00, the twilight zenith from 0.90–0.99 to 0.97–1.07 between the horizon
+//! and 6° below it, and keeps a white furnace at ten times Earth's air below 1 where the series
+//! sent up 1.03 of what came in (`tests/lighting.rs`, `tests/twilight.rs`, `tests/energy.rs`).
 
 use crate::atmosphere::{ApproximateMultipleScattering, Atmosphere, MediumSample};
 use crate::density::normalised_height;
@@ -296,7 +297,8 @@ pub const MAX_SCATTERING_ORDERS: usize = 24;
 /// The orders of scattered light, each from the one before, in the spirit of Hillaire 2020
 /// §5.5: the light a point scatters after its first event depends on its radius and sun zenith
 /// cosine only (the planet-only model: one sun, a uniform ground), and is kept as its first two
-/// moments (the mean A_n and the dipole B⃗_n of L_{n−1} around the point, `Moments`).
+/// moments (the mean A_n of L_{n−1} around the point and the dipole B⃗_n of its part the ground
+/// reflected, `Moments`).
 ///
 /// L_n is the radiance after exactly n events (a scattering or a ground reflection); its
 /// source at a point, toward a viewer looking along v, is S_1 = Σ_c σ_s,c p_c(ν) T_sun (the
@@ -320,19 +322,20 @@ pub const MAX_SCATTERING_ORDERS: usize = 24;
 /// rest is the geometric series of that shape's ratio ρ = ΣA_{K+1}/ΣA_K per channel (ρ < 1 for
 /// any atmosphere that loses light to space or to absorption).
 ///
-/// The orders' light is not isotropic either: the ground's reflection goes up, the first
-/// order's is brightest round the sun, and a forward phase function (aerosols, g ≈ 0.6–0.8)
-/// passes either on in its own direction. Each order's light is kept as its mean and its
-/// dipole, L ≈ A + B⃗·ω (B⃗ in the vertical plane of the sun, by symmetry: a vertical and a
-/// sunward component), and a phase function of mean cosine ḡ scatters it toward a viewer
-/// looking along v as A + ḡ B⃗·v (`dipole_source`), from one order to the next and toward the
-/// camera alike. Treated as isotropic, the aerosols over a 0.3-albedo ground sent 8 % too much
-/// of its light back down in the red (2 % of the sky's irradiance there). Used toward the
-/// camera only, the dipole made the white furnace send up 1.004 of its light at ten times
-/// Earth's air: the ground's light and the sky's must come from the same transport. What a
-/// two-term field cannot hold is the narrow multiply scattered aureole of thick dust (Mars:
-/// optical depth 0.5, g = 0.63–0.72), which only a δ-scaled transport would: there the sky 90°
-/// from a 30° sun is 0.611 blue/red against 0.526 in the reference path tracer.
+/// The light the ground reflects is not isotropic: it goes up, and a forward phase function
+/// (aerosols, g ≈ 0.6–0.8) scatters it on upward rather than back down. Each order keeps, with
+/// the mean A of all its light, the dipole B⃗ of the part the ground reflected (L ≈ A + B⃗·ω; B⃗
+/// in the vertical plane of the sun by symmetry: a vertical and a sunward component), and a
+/// phase function of mean cosine ḡ scatters it toward a viewer looking along v as A + ḡ B⃗·v
+/// (`dipole_source`), from one order to the next and toward the camera alike. Treated as
+/// isotropic, the aerosols over a 0.3-albedo ground sent 8 % too much of its light back down in
+/// the red (2 % of the sky's irradiance there). The dipole of the air's own light is left out:
+/// a two-term field cannot hold the narrow aureole that forward scattering makes of it, and
+/// kept, it put that light where it does not go, measured against the reference path tracer:
+/// the zenith 7–9 % too bright under a sun on the horizon and 10–17 % at 6° below it (3–7 %
+/// without), Mars' sky 90° from the sun bluer. Used toward the camera only, the dipole made the
+/// white furnace send up 1.004 of its light at ten times Earth's air: the ground's light and the
+/// sky's must come from the same transport.
 pub struct ScatteringOrders {
     /// Σ_{n≥2} of the orders' light: Ψ_ms and its dipole.
     pub psi: OrderTable,
@@ -340,8 +343,8 @@ pub struct ScatteringOrders {
     pub ground_irradiance: Vec<Spectrum>,
 }
 
-/// The mean and the dipole of the light around a point: A = (1/4π) ∫ L dω and B⃗ = (3/4π) ∫ L ω dω,
-/// B⃗ by its vertical and sunward components.
+/// The mean of the light around a point and the dipole of the part the ground reflected:
+/// A = (1/4π) ∫ L dω and B⃗ = (3/4π) ∫ L_g ω dω, B⃗ by its vertical and sunward components.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Moments {
     pub mean: Spectrum,
@@ -520,10 +523,10 @@ fn gather_order(
                 for j in 0..n_phi {
                     let phi = PI * (j as f64 + 0.5) / n_phi as f64;
                     let omega = Direction::new(sin_theta * phi.cos(), sin_theta * phi.sin(), mu);
-                    let l = order_radiance(atmosphere, tables, albedo, x, omega, omega_s, source, ground);
+                    let (l, reflected) = order_radiance(atmosphere, tables, albedo, x, omega, omega_s, source, ground);
                     m.mean += l * (P_U * d_omega);
-                    m.dipole[0] += l * (3.0 * P_U * mu * d_omega);
-                    m.dipole[1] += l * (3.0 * P_U * omega.x * d_omega);
+                    m.dipole[0] += reflected * (3.0 * P_U * mu * d_omega);
+                    m.dipole[1] += reflected * (3.0 * P_U * omega.x * d_omega);
                 }
             }
             m
@@ -532,7 +535,8 @@ fn gather_order(
     OrderTable::from_moments(w, h, &moments)
 }
 
-/// L_n(x, ω): the order's source marched along ω, and the ground it reaches lit by E_{n−1}.
+/// L_n(x, ω): the order's source marched along ω, and the ground it reaches lit by E_{n−1};
+/// (the whole, the part the ground reflected).
 #[allow(clippy::too_many_arguments)]
 fn order_radiance(
     atmosphere: &Atmosphere,
@@ -543,22 +547,21 @@ fn order_radiance(
     omega_s: Direction,
     source: OrderSource,
     ground: GroundLight,
-) -> Spectrum {
+) -> (Spectrum, Spectrum) {
     let (ray_source, phase) = match source {
         OrderSource::Sun => (RaySource::Sun, atmosphere.phase_values(omega.dot(omega_s))),
         // The order's source is per unit σ_s (`OrderTable::source`): `sample`'s σ_s p is unused.
         OrderSource::Order(order) => (RaySource::Order(order), vec![Spectrum::ONE; atmosphere.constituents.len()]),
     };
-    let (mut l, throughput, hit) = march_planet_ray(atmosphere, tables, x, omega, omega_s, &phase, ray_source);
-    if let Some(g) = hit {
-        let mu_g = g.dot(omega_s) / g.length();
-        let e = match ground {
-            GroundLight::Direct => tables.ground_direct_irradiance(mu_g),
-            GroundLight::Table(e) => sample_mu_s_log_table(e, mu_g),
-        };
-        l += throughput * e * albedo / PI;
-    }
-    l
+    let (l, throughput, hit) = march_planet_ray(atmosphere, tables, x, omega, omega_s, &phase, ray_source);
+    let Some(g) = hit else { return (l, Spectrum::ZERO) };
+    let mu_g = g.dot(omega_s) / g.length();
+    let e = match ground {
+        GroundLight::Direct => tables.ground_direct_irradiance(mu_g),
+        GroundLight::Table(e) => sample_mu_s_log_table(e, mu_g),
+    };
+    let reflected = throughput * e * albedo / PI;
+    (l + reflected, reflected)
 }
 
 /// E_n(μ_s) = ∫_up L_n μ dω at the ground, per texel of the ground-irradiance layout. Upward
@@ -573,7 +576,7 @@ fn ground_order(atmosphere: &Atmosphere, tables: &AtmosphereTables, source: Orde
             let mu_s = ground_irradiance_mu_s(k);
             let omega_s = Direction::new((1.0 - mu_s * mu_s).max(0.0).sqrt(), 0.0, mu_s);
             hemisphere_irradiance(|omega| {
-                order_radiance(atmosphere, tables, Spectrum::ZERO, x, omega, omega_s, source, GroundLight::Direct)
+                order_radiance(atmosphere, tables, Spectrum::ZERO, x, omega, omega_s, source, GroundLight::Direct).0
             })
         })
         .collect()

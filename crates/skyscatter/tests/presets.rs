@@ -122,10 +122,10 @@ fn mars_halo_is_pale_and_the_sky_butterscotch() {
     // 0.6 at 90° from it. The old ad-hoc g(440 nm) = 0.86 gave 5.6–7.0 near the sun. Checked by
     // day (sun 30° and 60°) on the preset's physics, the reference path tracer (measured 1.65 /
     // 0.53 at 30°, 1.70 / 0.47 at 60°), and on the `lut` mode: its halo is the exact single
-    // scattering (1.64, 1.69), but a two-term field of the higher orders cannot hold the narrow
-    // multiply scattered aureole of this dust and puts some of it 90° away, a sky 16–22 % bluer
-    // there than the reference's (0.611 at 30°, 0.574 at 60°; `ScatteringOrders`); the bound on
-    // that is 25 %, and the butterscotch target itself is met from 45° up (0.56).
+    // scattering (1.69, 1.71), but its isotropic higher orders cannot hold the narrow multiply
+    // scattered aureole of this dust and put some of it 90° away, a sky 13–15 % bluer there than
+    // the reference's (0.607 at 30°, 0.532 at 60°; `ScatteringOrders`); the bound on that is
+    // 25 %, and the butterscotch target itself is met from 45° up.
     let scene = presets::scene("mars").unwrap();
     let mut reference_scene = scene.clone();
     reference_scene.render.multiple_scattering = skyscatter::scene::MultipleScatteringMode::Reference;

@@ -149,6 +149,8 @@ fn gather_order(group: vec3<u32>, lid: u32, source: u32, ground: u32, target_slo
         set_ray_phase_values(layer, 0u, dot(omega, omega_s));
         let ray = march_planet_ray(layer, x, omega, omega_s, source);
         var l = ray.radiance;
+        // The light the ground reflected, whose dipole the order keeps (`order_radiance`).
+        var reflected = Spectrum(0.0);
         if (ray.hits_ground) {
             let g = ray.ground;
             let mu_g = dot(g, omega_s) / length(g);
@@ -158,12 +160,13 @@ fn gather_order(group: vec3<u32>, lid: u32, source: u32, ground: u32, target_slo
             } else {
                 e = ground_order_irradiance(layer, ground, mu_g);
             }
-            l += ray.throughput * e * body.albedo.xyz / PI;
+            reflected = ray.throughput * e * body.albedo.xyz / PI;
+            l += reflected;
         }
         // The point is on the z axis and the sun in the xz plane, +x toward its azimuth.
         partial_mean[lid] = l * (P_U * d_omega);
-        partial_vertical[lid] = l * (3.0 * P_U * mu * d_omega);
-        partial_sunward[lid] = l * (3.0 * P_U * omega.x * d_omega);
+        partial_vertical[lid] = reflected * (3.0 * P_U * mu * d_omega);
+        partial_sunward[lid] = reflected * (3.0 * P_U * omega.x * d_omega);
     }
     workgroupBarrier();
     if (valid && lid == 0u) {
