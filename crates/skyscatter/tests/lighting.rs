@@ -116,7 +116,7 @@ fn the_reference_deficit_against_cdisort_is_the_spherical_geometry() {
 
 /// The LUT path's sky irradiance against the reference path tracer's (spherical both, the same
 /// 64 × 32 panorama, so that the quadrature is common): the 1.5 % per channel, sun
-/// zenith 0–80°, both grounds. Measured 0.988–1.001 (at 128 × 64: 0.989–1.001). Hillaire's
+/// zenith 0–80°, both grounds (measured at 128 × 64 from 0° to 80°: 0.987–0.999). Hillaire's
 /// isotropic series was 0.972–1.031 here: 2–3 % low under a sun 80° from the zenith (the air
 /// above a point is lit better than the point), and over the 0.3 ground 2–3 % high in the red
 /// (the aerosols' forward scattering of the ground's light, treated as isotropic).
