@@ -131,12 +131,10 @@ pub struct AtmosphereTables {
     pub top_radius: Length,
     /// T(r, μ) to the top boundary, for rays that miss the ground.
     pub transmittance: Table2,
-    /// ln Ψ_ms(r, μ_s), Ψ_ms in sr⁻¹ (radiance per unit irradiance, per unit σ_s path), floored
-    /// at `LOG_TABLE_FLOOR` (see `multiple_scattering`).
-    pub multiple_scattering: Table2,
-    /// The dipole of the higher orders' light relative to its mean over the same layout
-    /// (`ScatteringOrders`): its vertical and its sunward component, each in [−3, 3]. units: 1.
-    pub multiple_scattering_dipole: [Table2; 2],
+    /// Ψ_ms(r, μ_s), Ψ_ms in sr⁻¹ (radiance per unit irradiance, per unit σ_s path), as its
+    /// logarithm floored at `LOG_TABLE_FLOOR` (see `multiple_scattering`), with the dipole of
+    /// the ground's reflected light in it (`ScatteringOrders`).
+    pub multiple_scattering: OrderTable,
     /// E_sky(μ_s)/E_sun on the ground, μ_s from −1 to 1 at texel centres: every order of the
     /// sky's light, the ground's returns included.
     pub ground_irradiance: Vec<Spectrum>,
@@ -151,16 +149,11 @@ impl AtmosphereTables {
             bottom_radius: atmosphere.bottom_radius,
             top_radius: atmosphere.top_radius,
             transmittance,
-            multiple_scattering: Table2::new(MULTIPLE_SCATTERING_LUT_WIDTH, MULTIPLE_SCATTERING_LUT_HEIGHT),
-            multiple_scattering_dipole: [
-                Table2::new(MULTIPLE_SCATTERING_LUT_WIDTH, MULTIPLE_SCATTERING_LUT_HEIGHT),
-                Table2::new(MULTIPLE_SCATTERING_LUT_WIDTH, MULTIPLE_SCATTERING_LUT_HEIGHT),
-            ],
+            multiple_scattering: OrderTable::new(MULTIPLE_SCATTERING_LUT_WIDTH, MULTIPLE_SCATTERING_LUT_HEIGHT),
             ground_irradiance: vec![Spectrum::ZERO; GROUND_IRRADIANCE_SIZE],
         };
         let orders = ScatteringOrders::build(atmosphere, albedo, &tables);
-        tables.multiple_scattering = orders.psi.log_mean;
-        tables.multiple_scattering_dipole = orders.psi.dipole_ratio;
+        tables.multiple_scattering = orders.psi;
         tables.ground_irradiance = orders.ground_irradiance;
         tables
     }
@@ -187,7 +180,7 @@ impl AtmosphereTables {
     /// than its linear interpolation error.
     #[inline]
     pub fn multiple_scattering(&self, r: Length, mu_s: Number) -> Spectrum {
-        sample_r_mu_s_log_table(&self.multiple_scattering, self.bottom_radius, self.top_radius, r, mu_s)
+        sample_r_mu_s_log_table(&self.multiple_scattering.log_mean, self.bottom_radius, self.top_radius, r, mu_s)
     }
 
     /// The higher orders' source per unit sun irradiance at the point `rel` (from the centre)
@@ -201,11 +194,7 @@ impl AtmosphereTables {
         omega_s: Direction,
         medium: &MediumSample,
     ) -> Spectrum {
-        let r = rel.length();
-        let (u, v) = multiple_scattering_uv_from_r_mu_s(self.bottom_radius, self.top_radius, r, rel.dot(omega_s) / r);
-        let psi = exp_from_log_table(self.multiple_scattering.sample(u, v));
-        let ratios = [self.multiple_scattering_dipole[0].sample(u, v), self.multiple_scattering_dipole[1].sample(u, v)];
-        dipole_source(psi, ratios, view_cosines(rel, view, omega_s), medium)
+        self.multiple_scattering.source(self.bottom_radius, self.top_radius, rel, view, omega_s, medium)
     }
 
     /// E_sky(μ_s)/E_sun on the ground, interpolated in the logarithm (as `multiple_scattering`).
@@ -377,9 +366,14 @@ pub struct OrderTable {
 }
 
 impl OrderTable {
-    fn from_moments(width: usize, height: usize, moments: &[Moments]) -> Self {
+    /// A placeholder of the layout's size, every texel 0 (ln A = 0, no dipole).
+    pub fn new(width: usize, height: usize) -> Self {
         let table = || Table2::new(width, height);
-        let mut t = Self { log_mean: table(), dipole_ratio: [table(), table()] };
+        Self { log_mean: table(), dipole_ratio: [table(), table()] }
+    }
+
+    fn from_moments(width: usize, height: usize, moments: &[Moments]) -> Self {
+        let mut t = Self::new(width, height);
         for (k, m) in moments.iter().enumerate() {
             t.log_mean.data[k] = log_for_table(m.mean);
             for c in 0..2 {
@@ -395,8 +389,8 @@ impl OrderTable {
         Moments { mean: a, dipole: [a * self.dipole_ratio[0].data[k], a * self.dipole_ratio[1].data[k]] }
     }
 
-    /// The order's light scattered at `rel` toward a viewer along `view` (`dipole_source`).
-    fn source(
+    /// The light scattered at `rel` toward a viewer along `view` (`dipole_source`).
+    pub fn source(
         &self,
         rb: Length,
         rt: Length,
