@@ -30,6 +30,27 @@ pub enum Command {
     Validate(ValidateArgs),
     /// Serve the interactive web viewer at http://127.0.0.1:PORT/ and open it in a browser.
     View(ViewArgs),
+    /// Where the Sun and the Moon are seen from a place at an instant (topocentric, refracted).
+    Ephemeris(EphemerisArgs),
+}
+
+#[derive(Args)]
+pub struct EphemerisArgs {
+    /// Date and time, RFC 3339 (e.g. 2026-06-21T12:00:00Z).
+    #[arg(long)]
+    pub time: String,
+    /// Observer latitude, degrees north (−90 to 90), geodetic (WGS-84).
+    #[arg(long, allow_hyphen_values = true)]
+    pub latitude: f64,
+    /// Observer longitude, degrees east (−180 to 180).
+    #[arg(long, allow_hyphen_values = true)]
+    pub longitude: f64,
+    /// Observer height above the ellipsoid, metres.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub altitude: f64,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    pub json: bool,
 }
 
 #[derive(Args)]

@@ -1,8 +1,9 @@
-//! `skyscatter`: render skies, sample radiance, list presets, benchmark.
+//! `skyscatter`: render skies, sample radiance, list presets, benchmark, place the Sun and Moon.
 
 mod bench;
 mod cli;
 mod envmap;
+mod ephemeris;
 mod light;
 mod radiance;
 mod render;
@@ -48,6 +49,7 @@ fn main() -> ExitCode {
         cli::Command::Bench(a) => bench::run(a),
         cli::Command::Validate(a) => validate::run(a),
         cli::Command::View(a) => view::run(a),
+        cli::Command::Ephemeris(a) => ephemeris::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -407,3 +407,43 @@ fn envmap_writes_cube_maps_a_ktx2_reader_loads() {
     assert_rejected(&["envmap", "-o", dir.path().join("x.png").to_str().unwrap()], &["--output", ".ktx2"]);
     assert_rejected(&["envmap", "-o", o, "--samples", "0"], &["--samples", "0"]);
 }
+
+#[test]
+fn ephemeris_prints_the_sun_and_the_moon() {
+    // 2024 April 8, 18:17:18 UT at 25.29° N 104.14° W: greatest eclipse (Espenak, NASA GSFC),
+    // the Sun 69.8° high with the Moon's centre on it (tests/ephemeris.rs checks 454 eclipses;
+    // this checks the command's wiring and schema).
+    let out = skyscatter(&[
+        "ephemeris",
+        "--time",
+        "2024-04-08T18:17:18Z",
+        "--latitude",
+        "25.29",
+        "--longitude",
+        "-104.14",
+        "--json",
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let f = |body: &str, key: &str| v[body][key].as_f64().unwrap_or_else(|| panic!("{body}.{key} missing: {v}"));
+    assert!((f("sun", "elevation_deg") - 69.8).abs() < 0.1, "{v}");
+    let (sun_az, moon_az) = (f("sun", "azimuth_deg"), f("moon", "azimuth_deg"));
+    let (sun_el, moon_el) = (f("sun", "elevation_deg"), f("moon", "elevation_deg"));
+    // The published point is rounded to 0.01°: 1 km, 0.0002° of the Moon's parallax; 0.02°.
+    assert!(((sun_az - moon_az) * sun_el.to_radians().cos()).hypot(sun_el - moon_el) < 0.02, "{v}");
+    assert!(f("moon", "illuminated_fraction") < 1e-4 && f("moon", "phase_angle_deg") > 179.0, "{v}");
+    assert!(
+        (f("sun", "distance_m") / 1.496e11 - 1.0).abs() < 0.02 && (f("moon", "distance_m") / 3.6e8 - 1.0).abs() < 0.1
+    );
+    // Refraction lifts every body, a few arcseconds at 70°: Bennett's cot(70° + …)′ = 0.35′.
+    let lift = f("sun", "apparent_elevation_deg") - sun_el;
+    assert!(lift > 0.8 * 0.35 / 60.0 && lift < 1.2 * 0.35 / 60.0, "{lift}");
+    assert_rejected(
+        &["ephemeris", "--time", "2024-04-08", "--latitude", "0", "--longitude", "0"],
+        &["--time", "RFC 3339"],
+    );
+    assert_rejected(
+        &["ephemeris", "--time", "2024-04-08T00:00:00Z", "--latitude", "0", "--longitude", "190"],
+        &["--longitude", "190", "[−180, 180]"],
+    );
+}

@@ -9,6 +9,7 @@ pub mod bodies;
 pub mod compare;
 pub mod density;
 pub mod environment_map;
+pub mod ephemeris;
 pub mod error;
 pub mod geometry;
 pub mod lighting;

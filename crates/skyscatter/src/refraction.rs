@@ -459,6 +459,25 @@ impl RefractionTable {
         at(i) + f * (at(i + 1) - at(i))
     }
 
+    /// The apparent zenith angle, seen from radius r, of light from a distant source at
+    /// geometric zenith angle `geometric`: the z with z + δ(z) = `geometric`. z + δ(z) grows
+    /// with z (δ′ > −1 in any non-ducting air), so bisect. Below the refracted horizon the
+    /// grazing ray's bending is kept (`apparent_bending`): continuous, and the caller knows
+    /// the source is hidden. units: rad.
+    pub fn apparent_zenith_angle(&self, r: Length, geometric: Angle) -> Angle {
+        let delta = |z: Angle| self.apparent_bending(r, z.clamp(0.0, PI));
+        let (mut lo, mut hi) = ((geometric - self.max_bending()).max(0.0), geometric.max(0.0));
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if mid + delta(mid) < geometric {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    }
+
     /// (τ per channel, δ) of the limb ray with impact parameter c.
     pub fn limb(&self, c: Length) -> DVec4 {
         let (j, f) = node_position(self.limb_unit(c), REFRACTION_LUT_WIDTH);
@@ -751,20 +770,7 @@ impl ApparentDisc {
             Some(table) => {
                 let r = d.clamp(table.bottom_radius, table.top_radius);
                 let delta = |z: Angle| table.apparent_bending(r, z.clamp(0.0, PI));
-                // The apparent zenith angle of light from geometric zenith angle `target`:
-                // z + δ(z) grows with z (δ′ > −1 in any non-ducting air), so bisect.
-                let apparent = |target: Angle| {
-                    let (mut lo, mut hi) = ((target - table.max_bending()).max(0.0), target.max(0.0));
-                    for _ in 0..60 {
-                        let mid = 0.5 * (lo + hi);
-                        if mid + delta(mid) < target {
-                            lo = mid;
-                        } else {
-                            hi = mid;
-                        }
-                    }
-                    0.5 * (lo + hi)
-                };
+                let apparent = |target: Angle| table.apparent_zenith_angle(r, target);
                 // The line through the upper limb and the lowest visible point of the disc (its
                 // lower limb, or the horizon when that has set): both drawn exactly.
                 let alpha_fit = alpha.max(1e-4);

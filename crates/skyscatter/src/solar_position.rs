@@ -1,27 +1,17 @@
-//! The Sun's position from a date and a place, for `--time/--latitude/--longitude`.
-//!
-//! Delegates to the `spa` crate (the PSA algorithm of Blanco-Muriel et al. 2001, accurate to
-//! 0.5′ from 1999 on); this module only converts to the observer-frame angles skyscatter uses.
+//! The Sun's position from a date and a place, for `--time/--latitude/--longitude`: the
+//! topocentric direction of `ephemeris` (Meeus' solar theory, ΔT from Espenak & Meeus),
+//! converted to the observer-frame angles skyscatter uses.
 
+use crate::ephemeris::{sun_and_moon, Instant, Observer};
 use crate::Error;
 
-/// Sun elevation above the horizon and compass azimuth (clockwise from north), in degrees, at
-/// `time` (RFC 3339, e.g. `2026-06-21T12:00:00Z`) seen from `latitude`, `longitude` (degrees).
+/// Sun elevation above the horizon (geometric: the renderer refracts it) and compass azimuth
+/// (clockwise from north), in degrees, at `time` (RFC 3339, e.g. `2026-06-21T12:00:00Z`) seen
+/// from `latitude`, `longitude` (degrees) at sea level.
 pub fn sun_elevation_azimuth(time: &str, latitude: f64, longitude: f64) -> Result<(f64, f64), Error> {
-    let t = chrono::DateTime::parse_from_rfc3339(time)
-        .map_err(|e| {
-            Error::invalid("--time", time, format!("an RFC 3339 date-time such as 2026-06-21T12:00:00Z ({e})"))
-        })?
-        .with_timezone(&chrono::Utc);
-    if !(-90.0..=90.0).contains(&latitude) {
-        return Err(Error::invalid("--latitude", latitude, "a latitude in [−90, 90] degrees"));
-    }
-    if !(-180.0..=180.0).contains(&longitude) {
-        return Err(Error::invalid("--longitude", longitude, "a longitude in [−180, 180] degrees"));
-    }
-    let p = spa::solar_position::<spa::StdFloatOps>(t, latitude, longitude)
-        .map_err(|_| Error::invalid("--latitude/--longitude", format!("{latitude}, {longitude}"), "a valid place"))?;
-    Ok((90.0 - p.zenith_angle, p.azimuth))
+    let t = Instant::parse(time, "--time")?;
+    let sun = sun_and_moon(&t, &Observer::new(latitude, longitude, 0.0)?).sun;
+    Ok((sun.elevation_deg, sun.azimuth_deg))
 }
 
 #[cfg(test)]
