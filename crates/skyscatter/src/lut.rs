@@ -199,19 +199,49 @@ impl Table2 {
     /// and ground halves apart so the horizon stays sharp).
     #[inline]
     pub fn sample_clamped(&self, u: f64, v: f64, v_rows: (usize, usize)) -> crate::units::Spectrum {
-        let x = (u * self.width as f64 - 0.5).clamp(0.0, (self.width - 1) as f64);
-        let y = (v * self.height as f64 - 0.5).clamp(v_rows.0 as f64, v_rows.1 as f64);
-        let (x0, y0) = (x.floor() as usize, y.floor() as usize);
-        let (x1, y1) = ((x0 + 1).min(self.width - 1), (y0 + 1).min(v_rows.1));
-        let (fx, fy) = (x - x0 as f64, y - y0 as f64);
-        let at = |i: usize, j: usize| self.data[j * self.width + i];
-        (at(x0, y0) * (1.0 - fx) + at(x1, y0) * fx) * (1.0 - fy) + (at(x0, y1) * (1.0 - fx) + at(x1, y1) * fx) * fy
+        self.at(&self.footprint(u, v, v_rows))
     }
 
     #[inline]
     pub fn sample(&self, u: f64, v: f64) -> crate::units::Spectrum {
         self.sample_clamped(u, v, (0, self.height - 1))
     }
+
+    /// The four texels and weights of a bilinear sample (`sample_clamped`), to read several
+    /// tables of this layout at one point for the price of one address computation.
+    #[inline]
+    pub fn footprint(&self, u: f64, v: f64, v_rows: (usize, usize)) -> Footprint {
+        let x = (u * self.width as f64 - 0.5).clamp(0.0, (self.width - 1) as f64);
+        let y = (v * self.height as f64 - 0.5).clamp(v_rows.0 as f64, v_rows.1 as f64);
+        // Both are ≥ 0 after the clamps (NaN becomes 0 either way), so truncation is the floor:
+        // `f64::floor` is a library call on baseline x86-64 and this is the precompute's
+        // innermost loop.
+        let (x0, y0) = (x as usize, y as usize);
+        let (x1, y1) = ((x0 + 1).min(self.width - 1), (y0 + 1).min(v_rows.1));
+        let (fx, fy) = (x - x0 as f64, y - y0 as f64);
+        let w = self.width;
+        Footprint {
+            index: [y0 * w + x0, y0 * w + x1, y1 * w + x0, y1 * w + x1],
+            weight: [(1.0 - fx) * (1.0 - fy), fx * (1.0 - fy), (1.0 - fx) * fy, fx * fy],
+        }
+    }
+
+    /// The bilinear sample at a footprint of a table of this layout.
+    #[inline]
+    pub fn at(&self, f: &Footprint) -> crate::units::Spectrum {
+        let d = &self.data;
+        d[f.index[0]] * f.weight[0]
+            + d[f.index[1]] * f.weight[1]
+            + d[f.index[2]] * f.weight[2]
+            + d[f.index[3]] * f.weight[3]
+    }
+}
+
+/// A bilinear sample's four texels (row-major indices) and their weights (`Table2::footprint`).
+#[derive(Clone, Copy, Debug)]
+pub struct Footprint {
+    pub index: [usize; 4],
+    pub weight: [f64; 4],
 }
 
 #[cfg(test)]

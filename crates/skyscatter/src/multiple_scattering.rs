@@ -158,6 +158,35 @@ impl AtmosphereTables {
         tables
     }
 
+    /// `build`, remembered: the tables of the last `SHARED_TABLES` atmospheres and grounds
+    /// built in this process are kept and cloned (a few hundred kilobytes) instead of built
+    /// again (seconds). They depend on nothing else — not on the sun, the camera or the
+    /// picture — so a batch over sun angles or views (the Python bindings' datasets, a
+    /// time-lapse) builds them once.
+    pub fn shared(atmosphere: &Atmosphere, albedo: Spectrum) -> Self {
+        type Entry = (Atmosphere, Spectrum, AtmosphereTables);
+        static SHARED: std::sync::Mutex<Vec<Entry>> = std::sync::Mutex::new(Vec::new());
+        // A panic elsewhere while the lock was held leaves whole entries: still usable.
+        let lock = || SHARED.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+        {
+            let mut shared = lock();
+            if let Some(i) = shared.iter().position(|(a, g, _)| a == atmosphere && *g == albedo) {
+                let entry = shared.remove(i);
+                let tables = entry.2.clone();
+                shared.push(entry);
+                return tables;
+            }
+        }
+        // Built outside the lock: other threads' different atmospheres build in parallel.
+        let tables = Self::build(atmosphere, albedo);
+        let mut shared = lock();
+        shared.push((atmosphere.clone(), albedo, tables.clone()));
+        if shared.len() > SHARED_TABLES {
+            shared.remove(0);
+        }
+        tables
+    }
+
     /// Transmittance LUT lookup; 0 for rays that hit the ground. `r` is clamped into the shell.
     #[inline]
     pub fn transmittance_to_top(&self, r: Length, mu: Number) -> Spectrum {
@@ -278,6 +307,10 @@ pub fn scattering_orders(atmosphere: &Atmosphere) -> usize {
         MAX_SCATTERING_ORDERS
     }
 }
+
+/// How many atmospheres' tables `AtmosphereTables::shared` keeps: a scene's bodies and a few
+/// scenes besides.
+pub const SHARED_TABLES: usize = 8;
 
 pub const MIN_SCATTERING_ORDERS: usize = 6;
 pub const ORDERS_PER_OPTICAL_DEPTH: f64 = 5.0;
@@ -401,8 +434,10 @@ impl OrderTable {
     ) -> Spectrum {
         let r = rel.length();
         let (u, v) = multiple_scattering_uv_from_r_mu_s(rb, rt, r, rel.dot(omega_s) / r);
-        let mean = exp_from_log_table(self.log_mean.sample(u, v));
-        let ratios = [self.dipole_ratio[0].sample(u, v), self.dipole_ratio[1].sample(u, v)];
+        // The three tables share a layout: one footprint reads them all.
+        let f = self.log_mean.footprint(u, v, (0, self.log_mean.height - 1));
+        let mean = exp_from_log_table(self.log_mean.at(&f));
+        let ratios = [self.dipole_ratio[0].at(&f), self.dipole_ratio[1].at(&f)];
         dipole_source(mean, ratios, view_cosines(rel, view, omega_s), medium)
     }
 }

@@ -94,7 +94,7 @@ impl Context {
         let lights =
             scene.resolved_suns().iter().map(|s| LightSource::from_resolved(s, scene.wavelengths_nm)).collect();
         let tables =
-            scene.bodies.iter().map(|b| b.atmosphere.as_ref().map(|a| AtmosphereTables::build(a, b.albedo))).collect();
+            scene.bodies.iter().map(|b| b.atmosphere.as_ref().map(|a| AtmosphereTables::shared(a, b.albedo))).collect();
         Ok(Self { scene, lights, tables, reference: Default::default() })
     }
 
