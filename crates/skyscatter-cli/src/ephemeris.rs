@@ -2,7 +2,9 @@
 
 use crate::cli::EphemerisArgs;
 use serde_json::json;
-use skyscatter::ephemeris::{apparent_elevation_deg, sun_and_moon, Instant, Observer, Topocentric};
+use skyscatter::ephemeris::{
+    apparent_elevation_deg, moon_illuminance_lx, sun_and_moon, v_magnitude, Instant, Observer, Topocentric,
+};
 use skyscatter::presets::{self, DEFAULT_PRESET};
 use skyscatter::Error;
 
@@ -26,6 +28,10 @@ pub fn run(a: EphemerisArgs) -> Result<(), Error> {
     let mut moon = body(&seen.moon);
     moon["phase_angle_deg"] = json!(seen.moon_phase_angle_deg);
     moon["illuminated_fraction"] = json!(seen.moon_illuminated_fraction);
+    // Outside the atmosphere, by the lunar law (`reflectance.rs`); no eclipse shadow.
+    let moon_lx = moon_illuminance_lx(&seen);
+    moon["illuminance_lx"] = json!(moon_lx);
+    moon["magnitude_v"] = json!(v_magnitude(moon_lx));
     if a.json {
         let out = json!({ "delta_t_s": t.delta_t_s, "sun": body(&seen.sun), "moon": moon });
         println!("{}", serde_json::to_string_pretty(&out).expect("JSON values serialise"));
@@ -42,8 +48,11 @@ pub fn run(a: EphemerisArgs) -> Result<(), Error> {
             );
         }
         println!(
-            "moon phase angle {:.2}°, illuminated fraction {:.4}",
-            seen.moon_phase_angle_deg, seen.moon_illuminated_fraction
+            "moon phase angle {:.2}°, illuminated fraction {:.4}, {:.3e} lx outside the atmosphere (V {:.2})",
+            seen.moon_phase_angle_deg,
+            seen.moon_illuminated_fraction,
+            moon_lx,
+            v_magnitude(moon_lx)
         );
     }
     Ok(())

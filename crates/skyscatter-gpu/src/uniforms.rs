@@ -10,6 +10,7 @@ use bytemuck::{Pod, Zeroable};
 use glam::DVec3;
 use skyscatter::density::DensityProfile as CoreDensity;
 use skyscatter::phase::PhaseFunction as CorePhase;
+use skyscatter::reflectance::Reflectance;
 use skyscatter::render::CameraRig;
 use skyscatter::scattering::LightSource;
 use skyscatter::scene::{MultipleScatteringMode, Scene};
@@ -93,7 +94,8 @@ pub struct Body {
     pub centre: [f32; 4],
     pub albedo: [f32; 4],
     pub has_atmosphere: u32,
-    pub pad0: u32,
+    /// `REFLECTANCE_LAMBERT` or `REFLECTANCE_LUNAR` (`reflectance::Reflectance`).
+    pub reflectance: u32,
     pub pad1: u32,
     pub pad2: u32,
     pub atmosphere: Atmosphere,
@@ -341,6 +343,10 @@ pub fn scene_uniforms(
     for (slot, b) in u.bodies.iter_mut().zip(&scene.bodies) {
         slot.centre = v4(b.centre_m - origin, b.radius_m as f32);
         slot.albedo = v4(b.albedo, 0.0);
+        slot.reflectance = match b.reflectance {
+            Reflectance::Lambert => REFLECTANCE_LAMBERT,
+            Reflectance::Lunar => REFLECTANCE_LUNAR,
+        };
         if let Some(a) = &b.atmosphere {
             slot.has_atmosphere = 1;
             slot.atmosphere = atmosphere(a);
@@ -444,7 +450,7 @@ pub fn host_layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> 
         host_layout!(LimbDarkening: coefficients),
         host_layout!(ApproximateMultipleScattering: min_scattering, min_light_transmittance, gain, height_exponent, light_tint, pad0, pad1, pad2),
         host_layout!(Atmosphere: bottom_radius, top_radius, constituent_count, has_refraction, refraction, approximate_multiple_scattering, vertical_scattering_optical_depth, constituents),
-        host_layout!(Body: centre, albedo, has_atmosphere, pad0, pad1, pad2, atmosphere),
+        host_layout!(Body: centre, albedo, has_atmosphere, reflectance, pad1, pad2, atmosphere),
         host_layout!(Light: direction, irradiance, disc_radiance, position, limb_darkening),
         host_layout!(Camera: forward, right, up, width, height, pad0, pad1),
         host_layout!(ApparentDisc: centre, vertical, centre_radiance),

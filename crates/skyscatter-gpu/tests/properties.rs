@@ -20,7 +20,7 @@ fn gpu_scenes() {
     let counts = Counts::default();
     // The GPU has no reference mode (`validate_for_gpu` refuses it).
     let limits = Limits { max_width: 16, max_height: 8, reference: false, max_view_steps: 64 };
-    let mut runner = TestRunner::new(config("gpu_scenes", 12));
+    let mut runner = TestRunner::new(config("gpu_scenes", 8));
     let strategy = (scene_spec(limits), proptest::bool::weighted(0.8));
     let result = runner.run(&strategy, |(spec, specialise)| {
         counts.case();

@@ -250,15 +250,45 @@ pub fn sun_and_moon(t: &Instant, observer: &Observer) -> SunAndMoon {
 /// The elevation at which a distant body at geometric elevation `elevation_deg` is seen from
 /// `altitude_m` above the ground of `atmosphere`, bent by that atmosphere's own refraction (the
 /// ray trace of its refractivity profile, `refraction.rs`): what the renderer draws. Without
-/// refraction, or from above the air, the geometric elevation. units: degrees.
+/// refraction, from above the air, or for a body below the refracted horizon (hidden: no
+/// light of it arrives, so it has no apparent place), the geometric elevation. units: degrees.
 pub fn apparent_elevation_deg(atmosphere: &crate::atmosphere::Atmosphere, altitude_m: f64, elevation_deg: f64) -> f64 {
     let r = atmosphere.bottom_radius + altitude_m.max(0.0);
     match atmosphere.refraction_table() {
         Some(table) if r < table.top_radius => {
-            90.0 - table.apparent_zenith_angle(r, (90.0 - elevation_deg).to_radians()).to_degrees()
+            let z = table.apparent_zenith_angle(r, (90.0 - elevation_deg).to_radians());
+            if z < table.apparent_horizon_zenith_angle(r) {
+                90.0 - z.to_degrees()
+            } else {
+                elevation_deg
+            }
         }
         _ => elevation_deg,
     }
+}
+
+/// The illuminance of V = 0 outside the atmosphere (Allen's *Astrophysical Quantities*, 4th
+/// ed., §15.3: 2.54·10⁻⁶ lx). units: lx.
+pub const V_ZERO_ILLUMINANCE_LX: f64 = 2.54e-6;
+/// The Sun's apparent V magnitude at 1 AU (Allen: −26.74), 1.26·10⁵ lx.
+pub const SUN_V_MAGNITUDE_1AU: f64 = -26.74;
+/// The Moon's mean radius (IAU). units: m.
+pub const MOON_RADIUS_M: f64 = 1_737_400.0;
+
+/// The Moon's illuminance at the observer outside the atmosphere, from the lunar law's disc
+/// integral (`reflectance::lunar_disc_brightness`, its V albedo) in sunlight of the Sun–Moon
+/// distance. units: lx.
+pub fn moon_illuminance_lx(seen: &SunAndMoon) -> f64 {
+    use crate::reflectance::{lunar_disc_brightness, LUNAR_SINGLE_SCATTERING_ALBEDO_V};
+    let sun_at_moon_au = (seen.sun.enu_m - seen.moon.enu_m).length() / ASTRONOMICAL_UNIT_M;
+    let sunlight_lx = V_ZERO_ILLUMINANCE_LX * 10f64.powf(-0.4 * SUN_V_MAGNITUDE_1AU) / sun_at_moon_au.powi(2);
+    let alpha = seen.moon_phase_angle_deg.to_radians();
+    sunlight_lx * lunar_disc_brightness(LUNAR_SINGLE_SCATTERING_ALBEDO_V, alpha, MOON_RADIUS_M / seen.moon.distance_m)
+}
+
+/// The V magnitude of an illuminance (`V_ZERO_ILLUMINANCE_LX`).
+pub fn v_magnitude(illuminance_lx: f64) -> f64 {
+    -2.5 * (illuminance_lx / V_ZERO_ILLUMINANCE_LX).log10()
 }
 
 /// The Earth–Sun distance at `jd_tt` (Meeus eq. 25.5, the theory `skymath` takes the Sun's

@@ -19,6 +19,7 @@ pub mod output;
 pub mod phase;
 pub mod presets;
 pub mod reference;
+pub mod reflectance;
 pub mod refraction;
 pub mod render;
 pub mod scattering;

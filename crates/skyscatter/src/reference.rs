@@ -128,7 +128,7 @@ impl Context {
             transmittance *= t[c];
         }
         if let Some((t, i)) = hit {
-            radiance += transmittance * self.surface_radiance(i, origin + dir * t)[c];
+            radiance += transmittance * self.surface_radiance(i, origin + dir * t, -dir)[c];
         }
         radiance
     }

@@ -146,7 +146,7 @@ impl SkyView {
             // sky-lit radiance through the air in front of it is baked into the lower rows, so a
             // ground pixel costs what a sky pixel does (one table sample).
             match ground {
-                Some(t) => in_scattered + transmittance * ctx.surface_radiance(0, position + dir * t),
+                Some(t) => in_scattered + transmittance * ctx.surface_radiance(0, position + dir * t, -dir),
                 None => in_scattered,
             }
         });

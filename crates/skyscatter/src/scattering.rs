@@ -221,13 +221,13 @@ impl Context {
             sample.transmittance *= t;
         }
         if self.scene.render.multiple_scattering == MultipleScatteringMode::Reference {
-            let surface = hit.map_or(Spectrum::ZERO, |(t, i)| self.surface_radiance(i, origin + dir * t));
+            let surface = hit.map_or(Spectrum::ZERO, |(t, i)| self.surface_radiance(i, origin + dir * t, -dir));
             let deterministic = sample.diffuse + sample.transmittance * surface;
             let e = self.multiple_scattering_reference(origin, dir, deterministic, &self.reference);
             sample.diffuse += Spectrum::new(e[0].mean, e[1].mean, e[2].mean);
         }
         match hit {
-            Some((t, i)) => sample.diffuse += sample.transmittance * self.surface_radiance(i, origin + dir * t),
+            Some((t, i)) => sample.diffuse += sample.transmittance * self.surface_radiance(i, origin + dir * t, -dir),
             None => {
                 if self.scene.render.sun_disc {
                     sample.sun += sample.transmittance * self.sun_disc_radiance(origin, dir);
@@ -359,21 +359,24 @@ impl Context {
         (radiance, throughput)
     }
 
-    /// Lambertian radiance of body `i` at surface point `q`: (a/π) Σ E (T_light max(0, n·ω_s)
-    /// + E_sky(n·ω_s) T_others), the sky term from the body's own ground-irradiance table where
-    /// the mode adds higher orders (`RenderSettings::lights_ground_with_sky`).
-    pub fn surface_radiance(&self, i: usize, q: Position) -> Spectrum {
+    /// Radiance of body `i` at surface point `q` toward a viewer along `toward_viewer`:
+    /// Σ E (T_light r(μ₀, μ, α) + (a/π) E_sky(n·ω_s) T_others), r the body's reflectance law
+    /// (`reflectance.rs`; Lambert's (a/π) μ₀ unless it is lunar), the sky term from the body's
+    /// own ground-irradiance table where the mode adds higher orders
+    /// (`RenderSettings::lights_ground_with_sky`; only bodies with air, which are Lambertian).
+    pub fn surface_radiance(&self, i: usize, q: Position, toward_viewer: Direction) -> Spectrum {
         let body = &self.scene.bodies[i];
         let n = (q - body.centre_m).normalize();
         // Lift the point 1 mm off the sphere so its own surface does not shadow it by round-off.
         let q = body.centre_m + n * (body.radius_m + 1e-3);
         let light_tables = self.tables_for_light();
-        let mut e = Spectrum::ZERO;
+        let mu = n.dot(toward_viewer);
+        let mut l = Spectrum::ZERO;
         for light in &self.lights {
             let omega_s = light.direction_from(q);
             let cos = n.dot(omega_s);
             let others = self.light_through_other_bodies(i, q, omega_s, light);
-            let mut received = Spectrum::ZERO;
+            let mut reflected = Spectrum::ZERO;
             if cos > 0.0 {
                 let own = body_light_transmittance(
                     body,
@@ -383,15 +386,16 @@ impl Context {
                     light.angular_radius,
                     &light.limb_darkening,
                 );
-                received += own * cos;
+                let alpha = omega_s.dot(toward_viewer).clamp(-1.0, 1.0).acos();
+                reflected += own * body.reflectance.reflectance(body.albedo, cos, mu, alpha);
             }
             if let Some(tables) = &self.tables[i] {
                 if self.scene.render.lights_ground_with_sky() {
-                    received += tables.ground_sky_irradiance(cos);
+                    reflected += body.albedo / PI * tables.ground_sky_irradiance(cos);
                 }
             }
-            e += received * others * light.irradiance;
+            l += reflected * others * light.irradiance;
         }
-        body.albedo / PI * e
+        l
     }
 }

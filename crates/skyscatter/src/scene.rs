@@ -64,9 +64,14 @@ pub struct Body {
     pub centre_m: Position,
     /// units: m. domain: > 0.
     pub radius_m: Length,
-    /// Lambertian surface albedo per channel. domain: [0, 1].
+    /// Surface albedo per channel: Lambert's a, or the lunar law's single-scattering albedo w
+    /// (`reflectance`). domain: [0, 1].
     #[serde(default = "default_albedo")]
     pub albedo: Spectrum,
+    /// The surface's reflectance law (`reflectance.rs`): "lambert" (default) or "lunar"
+    /// (airless bodies only).
+    #[serde(default)]
+    pub reflectance: crate::reflectance::Reflectance,
     #[serde(default)]
     pub atmosphere: Option<Atmosphere>,
 }
@@ -514,6 +519,13 @@ impl Scene {
             }
             if let Some(a) = &b.atmosphere {
                 a.validate(&format!("{f}.atmosphere"))?;
+                if b.reflectance == crate::reflectance::Reflectance::Lunar {
+                    return Err(Error::invalid(
+                        format!("{f}.reflectance"),
+                        "lunar",
+                        "\"lambert\" for a body with an atmosphere (the lunar law is an airless regolith's)",
+                    ));
+                }
             }
         }
         for (i, s) in self.suns.iter().enumerate() {

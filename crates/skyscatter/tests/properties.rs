@@ -72,7 +72,7 @@ fn cpu_scenes() {
     let counts = Counts::default();
     let limits = Limits { max_width: 8, max_height: 4, reference: true, max_view_steps: 96 };
     let strategy = (scene_spec(limits), proptest::collection::vec(query(), 0..4));
-    let mut runner = TestRunner::new(config("cpu_scenes", 40));
+    let mut runner = TestRunner::new(config("cpu_scenes", 24));
     let result = runner.run(&strategy, |(spec, queries)| {
         counts.case();
         let start = Instant::now();

@@ -138,8 +138,9 @@ fn eclipsed_moon_is_dim_and_red() {
     // L = 0–4 spans ~ −2.5 to +4 mag below the full Moon's −12.7); the bound is 10²–10⁵.
     assert!((1e2..1e5).contains(&ratio), "full/eclipsed = {ratio:e} ({full:?} vs {eclipsed:?})");
     assert!(eclipsed.x > eclipsed.y && eclipsed.y > eclipsed.z, "eclipsed Moon not red: {eclipsed:?}");
-    // The full Moon is a grey Lambertian sphere in white-ish sunlight.
-    assert!(full.x > 0.0 && (full.x / full.z - 1.0).abs() < 0.5);
+    // The full Moon in white-ish sunlight is its regolith's colour: w 1.6× redder at 680 nm
+    // than at 440 nm (the preset), the sunlight 0.77× (ASTM G-173): 1.2×, and no more than 1.6×.
+    assert!(full.x > 0.0 && (1.0..1.6).contains(&(full.x / full.z)), "{full:?}");
 }
 
 #[test]

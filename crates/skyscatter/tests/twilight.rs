@@ -81,7 +81,8 @@ fn horizontal_illuminance_lux(elevation_deg: f64, n: usize) -> f64 {
         let albedo = s.bodies[0].albedo;
         let ctx = Context::new(s).unwrap();
         let ground = ctx.scene.bodies[0].centre_m + Position::Z * ctx.scene.bodies[0].radius_m;
-        let e = ctx.surface_radiance(0, ground) * std::f64::consts::PI / albedo;
+        // Lambertian: the radiance is the same toward every viewer; seen from straight above.
+        let e = ctx.surface_radiance(0, ground, Direction::Z) * std::f64::consts::PI / albedo;
         for (slot, k) in batch.iter().enumerate() {
             // A batch repeats its last wavelength to fill three channels: count each once.
             if batch[..slot].contains(k) {

@@ -98,33 +98,37 @@ fn in_scattering(i: u32, start: Position, dir: Direction, length: Length, steps:
     return InScattering(radiance, throughput);
 }
 
-/// Lambertian radiance of body i at surface point q (`Context::surface_radiance`).
-fn surface_radiance(i: u32, q_in: Position) -> Spectrum {
+/// Radiance of body i at surface point q toward a viewer along `toward_viewer`, by the body's
+/// reflectance law (`Context::surface_radiance`).
+fn surface_radiance(i: u32, q_in: Position, toward_viewer: Direction) -> Spectrum {
     let body = &scene.bodies[i];
     let n = normalize(q_in - body.centre.xyz);
     // Lifted off the sphere so its own surface does not shadow it by round-off; the CPU lifts
     // 1 mm, which f32 cannot hold at planet radii, so here 2e-7 of the radius (1.3 m on Earth).
     let q = body.centre.xyz + n * (body.centre.w * (1.0 + 2e-7));
     let use_tables = scene.exact_transmittance == 0u;
-    var e = Spectrum(0.0);
-    for (var l = 0u; l < scene.light_count; l++) {
-        let light = &scene.lights[l];
-        let omega_s = light_direction_from(l, q);
+    let mu = dot(n, toward_viewer);
+    var l = Spectrum(0.0);
+    for (var k = 0u; k < scene.light_count; k++) {
+        let light = &scene.lights[k];
+        let omega_s = light_direction_from(k, q);
         let cos_s = dot(n, omega_s);
         var others = Spectrum(1.0);
         if (SEVERAL_BODIES && scene.body_count != 1u) {
             others = filter_light_through_atmospheres(use_tables, q, omega_s, light.direction.w, light.limb_darkening, i);
         }
-        var received = Spectrum(0.0);
+        var reflected = Spectrum(0.0);
         if (cos_s > 0.0) {
-            received += body_light_transmittance(i, use_tables, q, omega_s, light.direction.w, light.limb_darkening) * cos_s;
+            let own = body_light_transmittance(i, use_tables, q, omega_s, light.direction.w, light.limb_darkening);
+            let alpha = acos(clamp(dot(omega_s, toward_viewer), -1.0, 1.0));
+            reflected += own * surface_reflectance(body.reflectance, body.albedo.xyz, cos_s, mu, alpha);
         }
         if (body.has_atmosphere != 0u && scene.ground_sky_irradiance != 0u) {
-            received += ground_sky_irradiance(i, cos_s);
+            reflected += body.albedo.xyz / PI * ground_sky_irradiance(i, cos_s);
         }
-        e += received * others * light.irradiance.xyz;
+        l += reflected * others * light.irradiance.xyz;
     }
-    return body.albedo.xyz / PI * e;
+    return l;
 }
 
 /// Radiance arriving at `origin` seen looking along `dir` (`Context::radiance`).
@@ -172,7 +176,7 @@ fn radiance(origin: Position, dir: Direction) -> RaySample {
         sample.transmittance *= m.transmittance;
     }
     if (hit_body < MAX_BODIES) {
-        sample.diffuse += sample.transmittance * surface_radiance(hit_body, origin + dir * hit_t);
+        sample.diffuse += sample.transmittance * surface_radiance(hit_body, origin + dir * hit_t, -dir);
     } else if (scene.sun_disc != 0u) {
         sample.sun += sample.transmittance * sun_disc_radiance(origin, dir);
     }

@@ -41,7 +41,7 @@ fn build_sky_view_lut(@builtin(global_invocation_id) invocation: vec3<u32>) {
         l = m.radiance;
         // The ground's radiance through the air in front of it, baked into the lower rows.
         if (on_ground) {
-            l += m.transmittance * surface_radiance(0u, dir * ground.t_near);
+            l += m.transmittance * surface_radiance(0u, dir * ground.t_near, -dir);
         }
     }
     textureStore(sky_view_lut_out, id.xy, vec4<f32>(l, 1.0));

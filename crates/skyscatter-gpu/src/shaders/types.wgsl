@@ -88,7 +88,8 @@ struct Body {
     centre: vec4<f32>,
     albedo: vec4<f32>,
     has_atmosphere: u32,
-    pad0: u32,
+    /// REFLECTANCE_LAMBERT or REFLECTANCE_LUNAR (`reflectance.wgsl`).
+    reflectance: u32,
     pad1: u32,
     pad2: u32,
     atmosphere: Atmosphere,
