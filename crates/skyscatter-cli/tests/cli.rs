@@ -29,6 +29,20 @@ fn bad_input_is_one_clear_line_and_exit_2() {
         &["phase.g", "1.2", "(−1, 1)"],
     );
     assert_rejected(&["render", "--set", "bodies[0].radius_m=-5", "-o", o], &["radius_m", "-5"]);
+    // A word outside an enum names its field and the words it takes.
+    assert_rejected(
+        &["render", "--set", "bodies[0].reflectance=\"hapke\"", "-o", o],
+        &["bodies[0].reflectance", "hapke", "lambert", "lunar"],
+    );
+    assert_rejected(
+        &["render", "--set", "camera.model=\"pinhole\"", "-o", o],
+        &["camera.model", "pinhole", "equirect"],
+    );
+    // The lunar law is an airless body's.
+    assert_rejected(
+        &["render", "--set", "bodies[0].reflectance=\"lunar\"", "-o", o],
+        &["bodies[0].reflectance", "lambert"],
+    );
     assert_rejected(
         &["render", "--set", "bodies[0].atmosphere.top_radius_m=6000000", "-o", o],
         &["top_radius_m", "6000000"],

@@ -401,8 +401,16 @@ impl Scene {
     }
 
     pub fn from_value(value: toml::Value, origin: &str) -> Result<Self, Error> {
-        let mut scene: Scene =
-            value.try_into().map_err(|e: toml::de::Error| Error::Parse(format!("{origin}: {}", e.message())))?;
+        // The path of the field that failed (`bodies[0].reflectance`), which the TOML error alone
+        // does not give for a value built by `--set`.
+        let mut scene: Scene = serde_path_to_error::deserialize(value).map_err(|e| {
+            let path = e.path().to_string();
+            let message = e.into_inner().message().to_string();
+            match path.as_str() {
+                "." | "" => Error::Parse(format!("{origin}: {message}")),
+                _ => Error::Parse(format!("{origin}: {path}: {message}")),
+            }
+        })?;
         scene.link_atmospheres();
         let channels = scene.wavelengths_nm;
         for a in scene.bodies.iter_mut().filter_map(|b| b.atmosphere.as_mut()) {
