@@ -56,10 +56,41 @@ fn spectral_wavelengths(n: usize) -> PyResult<Vec<f64>> {
     Ok(skyscatter::spectrum::SpectralSampling::even(n).map_err(to_py)?.wavelengths_nm)
 }
 
+/// Where the Sun and the Moon are seen from a place at an instant: the dict
+/// `skyscatter ephemeris --json` prints, value for value.
+#[pyfunction]
+#[pyo3(signature = (time, latitude, longitude, altitude = 0.0))]
+fn ephemeris<'py>(
+    py: Python<'py>,
+    time: &str,
+    latitude: f64,
+    longitude: f64,
+    altitude: f64,
+) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+    use skyscatter::ephemeris::{Instant, Observer, Report};
+    let t = Instant::parse(time, "--time").map_err(to_py)?;
+    let report = Report::new(&t, &Observer::new(latitude, longitude, altitude).map_err(to_py)?).map_err(to_py)?;
+    let value = serde_json::to_value(report).expect("the report serialises");
+    json_object(py, &value)
+}
+
+/// A JSON object of numbers and objects (the ephemeris report) as a dict.
+fn json_object<'py>(py: Python<'py>, value: &serde_json::Value) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+    let dict = pyo3::types::PyDict::new(py);
+    for (key, v) in value.as_object().into_iter().flatten() {
+        match v {
+            serde_json::Value::Object(_) => dict.set_item(key, json_object(py, v)?)?,
+            _ => dict.set_item(key, v.as_f64())?,
+        }
+    }
+    Ok(dict)
+}
+
 #[pymodule]
 fn _skyscatter(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(presets, m)?)?;
     m.add_function(wrap_pyfunction!(spectral_wavelengths, m)?)?;
+    m.add_function(wrap_pyfunction!(ephemeris, m)?)?;
     m.add_class::<scene::PyScene>()?;
     m.add_class::<render::RenderResult>()?;
     m.add_function(wrap_pyfunction!(render::render, m)?)?;

@@ -1,6 +1,7 @@
 """Scenes: presets, TOML in and out, the CLI's `--set` semantics, sun placement, errors."""
 
 import copy
+import json
 import pickle
 
 import pytest
@@ -113,6 +114,21 @@ def test_sun_by_date_and_place():
         scene.set_sun(time="2024-06-20T12:00:00Z", latitude=95.0, longitude=0.0)
     with pytest.raises(ValueError, match="time"):
         scene.set_sun(time="noon", latitude=0.0, longitude=0.0)
+
+
+def test_ephemeris_is_the_command(cli):
+    args = ("2024-04-08T18:17:18Z", 25.29, -104.14, 1200.0)
+    ours = skyscatter.ephemeris(*args)
+    theirs = json.loads(
+        cli("ephemeris", "--time", args[0], "--latitude", args[1], "--longitude", args[2], "--altitude", args[3], "--json")
+    )
+    assert ours == theirs
+    # Greatest eclipse (NASA): the Moon's centre on the Sun's.
+    assert ours["moon"]["elevation_deg"] == pytest.approx(ours["sun"]["elevation_deg"], abs=0.02)
+    with pytest.raises(ValueError, match="latitude"):
+        skyscatter.ephemeris("2024-04-08T18:17:18Z", 91.0, 0.0)
+    with pytest.raises(ValueError, match="time"):
+        skyscatter.ephemeris("2024-04-08", 0.0, 0.0)
 
 
 def test_aerosol_optical_depth_as_the_flag():

@@ -286,6 +286,63 @@ pub fn moon_illuminance_lx(seen: &SunAndMoon) -> f64 {
     sunlight_lx * lunar_disc_brightness(LUNAR_SINGLE_SCATTERING_ALBEDO_V, alpha, MOON_RADIUS_M / seen.moon.distance_m)
 }
 
+/// Where a body is seen, as `skyscatter ephemeris` prints it.
+#[derive(Clone, Copy, Debug, serde::Serialize)]
+pub struct SeenBody {
+    pub azimuth_deg: f64,
+    pub elevation_deg: f64,
+    /// Through the default Earth's refraction (`apparent_elevation_deg`).
+    pub apparent_elevation_deg: f64,
+    pub distance_m: f64,
+}
+
+/// The Moon as `skyscatter ephemeris` prints it.
+#[derive(Clone, Copy, Debug, serde::Serialize)]
+pub struct SeenMoon {
+    #[serde(flatten)]
+    pub body: SeenBody,
+    pub phase_angle_deg: f64,
+    pub illuminated_fraction: f64,
+    /// Outside the atmosphere, no eclipse shadow (`moon_illuminance_lx`).
+    pub illuminance_lx: f64,
+    pub magnitude_v: f64,
+}
+
+/// `skyscatter ephemeris`'s answer (and the Python `ephemeris`'s): the Sun and the Moon seen
+/// from `observer` at `t`, apparent elevations through the default Earth's refraction.
+#[derive(Clone, Copy, Debug, serde::Serialize)]
+pub struct Report {
+    pub delta_t_s: f64,
+    pub sun: SeenBody,
+    pub moon: SeenMoon,
+}
+
+impl Report {
+    pub fn new(t: &Instant, observer: &Observer) -> Result<Self, Error> {
+        let seen = sun_and_moon(t, observer);
+        let scene = crate::presets::scene(crate::presets::DEFAULT_PRESET)?;
+        let atmosphere = scene.bodies[0].atmosphere.as_ref().expect("the default preset's Earth has air");
+        let body = |b: &Topocentric| SeenBody {
+            azimuth_deg: b.azimuth_deg,
+            elevation_deg: b.elevation_deg,
+            apparent_elevation_deg: apparent_elevation_deg(atmosphere, observer.altitude_m, b.elevation_deg),
+            distance_m: b.distance_m,
+        };
+        let illuminance_lx = moon_illuminance_lx(&seen);
+        Ok(Self {
+            delta_t_s: t.delta_t_s,
+            sun: body(&seen.sun),
+            moon: SeenMoon {
+                body: body(&seen.moon),
+                phase_angle_deg: seen.moon_phase_angle_deg,
+                illuminated_fraction: seen.moon_illuminated_fraction,
+                illuminance_lx,
+                magnitude_v: v_magnitude(illuminance_lx),
+            },
+        })
+    }
+}
+
 /// The V magnitude of an illuminance (`V_ZERO_ILLUMINANCE_LX`).
 pub fn v_magnitude(illuminance_lx: f64) -> f64 {
     -2.5 * (illuminance_lx / V_ZERO_ILLUMINANCE_LX).log10()
