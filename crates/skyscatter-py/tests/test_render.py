@@ -154,6 +154,9 @@ def test_tqdm_bars_are_progress():
 def test_the_gil_is_released_while_rendering():
     """Another Python thread keeps running while a render works on every core."""
     scene = Scene.preset("earth-reference")
+    # An atmosphere no other test builds: the core keeps the tables of the last few atmospheres
+    # (AtmosphereTables::shared), and their build is most of the time this test measures.
+    scene.set_aerosol_optical_depth(0.0123)
     done = threading.Event()
 
     def work():
