@@ -98,6 +98,9 @@ pub fn time_frames(
             mapped_at_creation: false,
         });
         let mut encoder = gpu.device.create_command_encoder(&Default::default());
+        // Every frame measured whole, the atmosphere tables included (an untimed record would
+        // reuse them: `SkyRenderer::record`).
+        renderer.invalidate_tables();
         renderer.record_timed(&mut encoder, &view, query_set.as_ref().map(|q| (q, 0)));
         if let Some(q) = &query_set {
             encoder.resolve_query_set(q, 0..queries, &resolve, 0);

@@ -13,8 +13,12 @@
 //! - the ray-march path otherwise (space views, several bodies, eclipses): the tables of every
 //!   body's atmosphere, then the full march per pixel.
 //!
-//! Every table is rebuilt by every `record`: the whole rebuild is a few compute passes, cheap
-//! enough to do each frame, so a changed parameter can never leave a stale table behind.
+//! The tables that depend only on the bodies (transmittance, the scattering orders, the ground's
+//! irradiance: `Pass::atmosphere_tables`) are rebuilt by `record` when the bytes those passes
+//! read (the bodies' uniforms) differ from the last build's, so no change can leave them stale;
+//! timed records (benchmarks) rebuild them always. On a software rasteriser they are seconds of
+//! work (eight orders of 2,048 texels × 64 directions × 20 steps for Earth), and a camera or a
+//! sun that moves does not change them. Every other table is rebuilt by every `record`.
 
 use crate::bindings::{Resource, LUT_FORMAT, SKY_VIEW_LUT_FORMAT};
 use crate::constants::*;
@@ -171,6 +175,23 @@ fn scene_scattering_orders(scene: &Scene) -> usize {
         .unwrap_or(skyscatter::multiple_scattering::MIN_SCATTERING_ORDERS)
 }
 
+/// What the atmosphere tables' passes read of a frame, as bytes: the scattering orders summed,
+/// the body count and each body's radius, albedo and atmosphere (`scene.bodies` and
+/// `scene.body_count` are all that those shaders read of the scene; not its centre, which moves
+/// with the frame's origin).
+fn atmosphere_tables_key(frame: &Frame) -> Vec<u8> {
+    let u = &frame.uniforms;
+    let mut key = (frame.scattering_orders as u64).to_le_bytes().to_vec();
+    key.extend_from_slice(bytemuck::bytes_of(&u.body_count));
+    for b in u.bodies.iter().take(u.body_count as usize) {
+        key.extend_from_slice(bytemuck::bytes_of(&b.centre[3]));
+        key.extend_from_slice(bytemuck::bytes_of(&b.albedo));
+        key.extend_from_slice(bytemuck::bytes_of(&b.has_atmosphere));
+        key.extend_from_slice(bytemuck::bytes_of(&b.atmosphere));
+    }
+    key
+}
+
 /// The LUT path drawn by a render pass straight into a display target (`display_sky_view.wgsl`).
 struct DisplayPass {
     module: wgpu::ShaderModule,
@@ -316,6 +337,10 @@ pub struct SkyRenderer {
     /// the suns and the bodies, not on where the camera looks, so `record_view` skips it while
     /// only the view direction (or nothing) changed since it was built.
     sky_view_current: std::sync::atomic::AtomicBool,
+    /// `atmosphere_tables_key` of the bodies whose atmosphere tables the last recorded build
+    /// wrote (None: never built). A `record` whose encoder is dropped unsubmitted must be
+    /// followed by `invalidate_tables`.
+    atmosphere_tables_built: std::sync::Mutex<Option<Vec<u8>>>,
     /// `record_environment`'s source cube, made for the last target size.
     environment: Option<environment::EnvironmentSource>,
 }
@@ -454,6 +479,7 @@ impl SkyRenderer {
             specialise: true,
             frame: None,
             sky_view_current: std::sync::atomic::AtomicBool::new(false),
+            atmosphere_tables_built: std::sync::Mutex::new(None),
             environment: None,
         };
         for pass in Pass::TABLE_PASSES.into_iter().chain([Pass::SkyViewLut, Pass::AerialPerspectiveLut]) {
@@ -838,9 +864,10 @@ impl SkyRenderer {
         self.frame.as_ref().expect("SkyRenderer::update must be called before recording")
     }
 
-    /// Record every pass of the prepared frame into `encoder`; the picture goes to `target`, a
-    /// view of a `width × height` texture (the scene camera's size) in the renderer's output
-    /// format with `STORAGE_BINDING` usage.
+    /// Record every pass of the prepared frame into `encoder` (the atmosphere tables only when
+    /// the bodies changed since a `record` last built them: see the module docs and
+    /// `invalidate_tables`); the picture goes to `target`, a view of a `width × height` texture
+    /// (the scene camera's size) in the renderer's output format with `STORAGE_BINDING` usage.
     pub fn record(&self, encoder: &mut wgpu::CommandEncoder, target: &wgpu::TextureView) {
         self.record_timed(encoder, target, None);
     }
@@ -861,10 +888,30 @@ impl SkyRenderer {
         }
     }
 
+    /// Forget which atmosphere tables the textures hold: the next `record` rebuilds them (after
+    /// a recorded encoder was dropped without being submitted).
+    pub fn invalidate_tables(&self) {
+        *self.atmosphere_tables_built.lock().unwrap_or_else(|p| p.into_inner()) = None;
+    }
+
+    /// Whether the atmosphere tables of the prepared frame must be recorded: they were never
+    /// built, or built for other bodies. Marks them built (the caller records them).
+    fn atmosphere_tables_stale(&self) -> bool {
+        let key = atmosphere_tables_key(self.frame());
+        let mut built = self.atmosphere_tables_built.lock().unwrap_or_else(|p| p.into_inner());
+        let stale = built.as_ref() != Some(&key);
+        *built = Some(key);
+        stale
+    }
+
     /// The prepared frame's table passes: with `all`, every one (as `record`); else only the
     /// sky-view LUT, and only when it is stale (as `record_view`).
     fn record_tables(&self, encoder: &mut wgpu::CommandEncoder, all: bool) {
         use std::sync::atomic::Ordering::Relaxed;
+        if all {
+            // Recorded below whatever the key says (the caller asked): the key is now theirs.
+            self.atmosphere_tables_stale();
+        }
         for pass in self.passes().into_iter().filter(|p| !p.draws_picture()) {
             // The swap runs for every frame with a sky-view LUT, so that it is marked current.
             let stale_sky_view = pass == Pass::SkyViewLut && !self.sky_view_current.swap(true, Relaxed);
@@ -908,7 +955,13 @@ impl SkyRenderer {
         timing: Option<(&wgpu::QuerySet, u32)>,
     ) {
         let passes = self.passes();
+        // Timed records measure every pass; else the atmosphere tables only when stale.
+        let tables_stale = self.atmosphere_tables_stale() || timing.is_some();
+        let atmosphere_tables = Pass::atmosphere_tables(self.frame().scattering_orders);
         for (k, &pass) in passes.iter().enumerate() {
+            if !tables_stale && atmosphere_tables.contains(&pass) {
+                continue;
+            }
             let t = timing.map(|(q, first)| (q, first + 2 * k as u32));
             self.record_pass_timed(encoder, pass, target, t);
         }
@@ -951,8 +1004,10 @@ impl SkyRenderer {
         out: &wgpu::Buffer,
     ) {
         let frame = *self.frame();
-        for pass in Pass::atmosphere_tables(frame.scattering_orders) {
-            self.dispatch(encoder, pass, &self.table_groups[&pass], self.workgroups(pass, &frame), None);
+        if self.atmosphere_tables_stale() {
+            for pass in Pass::atmosphere_tables(frame.scattering_orders) {
+                self.dispatch(encoder, pass, &self.table_groups[&pass], self.workgroups(pass, &frame), None);
+            }
         }
         let group = self.bind_group(
             Pass::RadianceRays,

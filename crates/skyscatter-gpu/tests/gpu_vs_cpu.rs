@@ -195,3 +195,30 @@ fn earth_at_0_m() {
     assert_eq!(black, 0, "{black} black sky pixels at 0 m");
     check("earth-at-0-m", &s, Path::Lut);
 }
+
+#[test]
+fn the_atmosphere_tables_follow_the_bodies() {
+    // `record` rebuilds the atmosphere tables only when the bodies changed (renderer.rs). One
+    // renderer draws the ground at albedo 0.1, then at 0.6 (the ground's light is in the
+    // scattering orders' tables), then 0.6 again (tables reused): each must be, bit for bit,
+    // what a fresh renderer draws.
+    use skyscatter::units::Spectrum;
+    use skyscatter_gpu::headless::render_image;
+    let Some(h) = harness("the_atmosphere_tables_follow_the_bodies") else { return };
+    let dark = scene("earth", 48, 24);
+    let mut bright = dark.clone();
+    bright.bodies[0].albedo = Spectrum::splat(0.6);
+    let fresh = |s: &Scene| {
+        let mut r = skyscatter_gpu::SkyRenderer::new(&h.gpu.device, &h.gpu.queue, wgpu::TextureFormat::Rgba32Float);
+        render_image(&h.gpu, &mut r, s).unwrap().pixels
+    };
+    let mut shared = h.renderer.lock().unwrap_or_else(|e| e.into_inner());
+    let mut draw = |s: &Scene| render_image(&h.gpu, &mut shared, s).unwrap().pixels;
+    let first = draw(&dark);
+    let changed = draw(&bright);
+    let again = draw(&bright);
+    assert_eq!(first, fresh(&dark));
+    assert_eq!(changed, fresh(&bright), "tables of the old ground reused after the albedo changed");
+    assert_eq!(again, changed);
+    assert_ne!(first, changed);
+}
