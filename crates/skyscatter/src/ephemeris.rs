@@ -320,8 +320,13 @@ pub struct Report {
 impl Report {
     pub fn new(t: &Instant, observer: &Observer) -> Result<Self, Error> {
         let seen = sun_and_moon(t, observer);
-        let scene = crate::presets::scene(crate::presets::DEFAULT_PRESET)?;
-        let atmosphere = scene.bodies[0].atmosphere.as_ref().expect("the default preset's Earth has air");
+        // The default Earth's air, its refraction traced once per process (a tenth of a second)
+        // rather than once per call.
+        static EARTH_AIR: std::sync::OnceLock<crate::atmosphere::Atmosphere> = std::sync::OnceLock::new();
+        let atmosphere = EARTH_AIR.get_or_init(|| {
+            let scene = crate::presets::scene(crate::presets::DEFAULT_PRESET).expect("the default preset parses");
+            scene.bodies[0].atmosphere.clone().expect("the default preset's Earth has air")
+        });
         let body = |b: &Topocentric| SeenBody {
             azimuth_deg: b.azimuth_deg,
             elevation_deg: b.elevation_deg,
