@@ -6,7 +6,7 @@ use skyscatter::Error;
 
 pub fn run(a: EphemerisArgs) -> Result<(), Error> {
     let t = Instant::parse(&a.time, "--time")?;
-    let report = Report::new(&t, &Observer::new(a.latitude, a.longitude, a.altitude)?)?;
+    let report = Report::new(&t, &Observer::new(a.latitude, a.longitude, a.altitude)?);
     if a.json {
         println!("{}", serde_json::to_string_pretty(&report).expect("JSON values serialise"));
     } else {

@@ -69,7 +69,7 @@ fn ephemeris<'py>(
 ) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
     use skyscatter::ephemeris::{Instant, Observer, Report};
     let t = Instant::parse(time, "--time").map_err(to_py)?;
-    let report = Report::new(&t, &Observer::new(latitude, longitude, altitude).map_err(to_py)?).map_err(to_py)?;
+    let report = Report::new(&t, &Observer::new(latitude, longitude, altitude).map_err(to_py)?);
     let value = serde_json::to_value(report).expect("the report serialises");
     json_object(py, &value)
 }

@@ -203,13 +203,25 @@ pub struct SunAndMoon {
 /// The Sun's and the Moon's geocentric positions at `t` in the equatorial frame of date
 /// (x toward the equinox, z toward the celestial pole). units: m.
 pub fn geocentric_equatorial_m(t: &Instant) -> (Position, Position) {
+    (geocentric_sun_m(t), geocentric_moon_m(t))
+}
+
+/// The Sun's geocentric position at `t` (`geocentric_equatorial_m`). units: m.
+pub fn geocentric_sun_m(t: &Instant) -> Position {
+    let sun = skymath::sun_position(offset_date_time(t.jd_tt()));
+    equatorial_unit(sun.ra().radians(), sun.dec().radians()) * sun_distance_au(t.jd_tt()) * ASTRONOMICAL_UNIT_M
+}
+
+/// The Moon's geocentric position at `t` (`geocentric_equatorial_m`). units: m.
+pub fn geocentric_moon_m(t: &Instant) -> Position {
     let tt = offset_date_time(t.jd_tt());
-    let sun = skymath::sun_position(tt);
     let moon = skymath::moon_position(tt);
-    let unit = |ra: f64, dec: f64| Direction::new(dec.cos() * ra.cos(), dec.cos() * ra.sin(), dec.sin());
-    let sun_m = unit(sun.ra().radians(), sun.dec().radians()) * sun_distance_au(t.jd_tt()) * ASTRONOMICAL_UNIT_M;
-    let moon_m = unit(moon.ra().radians(), moon.dec().radians()) * skymath::moon_distance_km(tt) * 1e3;
-    (sun_m, moon_m)
+    equatorial_unit(moon.ra().radians(), moon.dec().radians()) * skymath::moon_distance_km(tt) * 1e3
+}
+
+/// The unit vector of right ascension `ra` and declination `dec` (radians).
+fn equatorial_unit(ra: f64, dec: f64) -> Direction {
+    Direction::new(dec.cos() * ra.cos(), dec.cos() * ra.sin(), dec.sin())
 }
 
 /// Greenwich mean sidereal time at `t` (the angle from the equinox to the Greenwich meridian,
@@ -225,16 +237,17 @@ pub fn earth_fixed_from_equatorial(t: &Instant, v: Position) -> Position {
     Position::new(c * v.x + s * v.y, -s * v.x + c * v.y, v.z)
 }
 
+/// A body at geocentric position `equatorial_m` (equatorial frame of date) seen by `observer`
+/// at `t`.
+pub fn seen_by(t: &Instant, observer: &Observer, equatorial_m: Position) -> Topocentric {
+    let v = earth_fixed_from_equatorial(t, equatorial_m) - observer.earth_fixed_m();
+    let [e, n, u] = observer.east_north_up();
+    Topocentric::from_enu(Position::new(v.dot(e), v.dot(n), v.dot(u)))
+}
+
 /// The Sun and the Moon seen by `observer` at `t`.
 pub fn sun_and_moon(t: &Instant, observer: &Observer) -> SunAndMoon {
-    let (sun_eq, moon_eq) = geocentric_equatorial_m(t);
-    let at = observer.earth_fixed_m();
-    let [e, n, u] = observer.east_north_up();
-    let seen = |eq: Position| {
-        let v = earth_fixed_from_equatorial(t, eq) - at;
-        Topocentric::from_enu(Position::new(v.dot(e), v.dot(n), v.dot(u)))
-    };
-    let (sun, moon) = (seen(sun_eq), seen(moon_eq));
+    let (sun, moon) = (seen_by(t, observer, geocentric_sun_m(t)), seen_by(t, observer, geocentric_moon_m(t)));
     // At the Moon: toward the Sun and toward the observer.
     let to_sun = (sun.enu_m - moon.enu_m).normalize();
     let to_observer = -moon.enu_m.normalize();
@@ -318,7 +331,7 @@ pub struct Report {
 }
 
 impl Report {
-    pub fn new(t: &Instant, observer: &Observer) -> Result<Self, Error> {
+    pub fn new(t: &Instant, observer: &Observer) -> Self {
         let seen = sun_and_moon(t, observer);
         // The default Earth's air, its refraction traced once per process (a tenth of a second)
         // rather than once per call.
@@ -334,7 +347,7 @@ impl Report {
             distance_m: b.distance_m,
         };
         let illuminance_lx = moon_illuminance_lx(&seen);
-        Ok(Self {
+        Self {
             delta_t_s: t.delta_t_s,
             sun: body(&seen.sun),
             moon: SeenMoon {
@@ -344,7 +357,7 @@ impl Report {
                 illuminance_lx,
                 magnitude_v: v_magnitude(illuminance_lx),
             },
-        })
+        }
     }
 }
 

@@ -2,7 +2,7 @@
 //! topocentric direction of `ephemeris` (Meeus' solar theory, ΔT from Espenak & Meeus),
 //! converted to the observer-frame angles skyscatter uses.
 
-use crate::ephemeris::{sun_and_moon, Instant, Observer};
+use crate::ephemeris::{geocentric_sun_m, seen_by, Instant, Observer};
 use crate::Error;
 
 /// Sun elevation above the horizon (geometric: the renderer refracts it) and compass azimuth
@@ -10,7 +10,7 @@ use crate::Error;
 /// from `latitude`, `longitude` (degrees) at sea level.
 pub fn sun_elevation_azimuth(time: &str, latitude: f64, longitude: f64) -> Result<(f64, f64), Error> {
     let t = Instant::parse(time, "--time")?;
-    let sun = sun_and_moon(&t, &Observer::new(latitude, longitude, 0.0)?).sun;
+    let sun = seen_by(&t, &Observer::new(latitude, longitude, 0.0)?, geocentric_sun_m(&t));
     Ok((sun.elevation_deg, sun.azimuth_deg))
 }
 

@@ -1,11 +1,11 @@
 //! The Moon's light, rendered: the lunar law (`reflectance.rs`) through the renderer's own
 //! surface shading, against its closed-form disc integral and the measured phase curve.
 
+use skyscatter::ephemeris::MOON_RADIUS_M;
 use skyscatter::reflectance::{lunar_disc_brightness, LUNAR_SINGLE_SCATTERING_ALBEDO_V};
 use skyscatter::units::{Direction, Position, Spectrum};
 use skyscatter::{presets, Context, Scene};
 
-const MOON_RADIUS_M: f64 = 1_737_400.0;
 const MEAN_DISTANCE_M: f64 = 384_400e3;
 
 /// The `full-moon` preset's Moon alone at the origin, grey (w = the V fit), lit by a unit sun
