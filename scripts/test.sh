@@ -28,10 +28,15 @@ if [ -d crates/skyscatter-web ]; then
   scripts/build-web.sh
 fi
 
-cargo test --release --workspace
+# --locked: the build the README's `cargo install --locked` makes, from the committed Cargo.lock.
+cargo test --release --locked --workspace
 
-# An installed binary carries what it needs: validate from an empty folder with no flag.
-cargo install --quiet --locked --path crates/skyscatter-cli --root target/install --target-dir target
+# An installed binary carries what it needs: validate from an empty folder with no flag. The
+# binary is the one the CLI's tests just ran, copied where `cargo install --root target/install`
+# would put it: `cargo install` itself would build the wgpu stack a second time, because the
+# tests' dev-dependencies enable features (naga's MSL writer, bitflags' std) the install lacks.
+mkdir -p target/install/bin
+cp target/release/skyscatter target/install/bin/skyscatter
 (cd "$(mktemp -d)" && "$OLDPWD/target/install/bin/skyscatter" validate --modes lut --quiet | tail -3)
 
 # The Python package, installed as a user installs it (pip with the maturin backend; the
