@@ -289,11 +289,12 @@ impl DisplayPass {
     }
 }
 
-/// The vec4s per body of the scattering orders' storage: two slots of an order (ln A and the
-/// two dipole ratios per MS LUT texel), the sums of the three moments, two slots of a ground
-/// order, and its sum (the layout `scattering_orders.wgsl` states).
+/// The vec4s per body of the scattering orders' storage: two slots of an order (ln A, the
+/// dipole's and the quadrupole's ratios per MS LUT texel: `ORDER_MOMENTS`), the sums of the
+/// moments, two slots of a ground order, and its sum (the layout `scattering_orders.wgsl`
+/// states).
 fn scattering_orders_stride() -> usize {
-    9 * MULTIPLE_SCATTERING_LUT_WIDTH * MULTIPLE_SCATTERING_LUT_HEIGHT + 3 * GROUND_IRRADIANCE_SIZE
+    3 * ORDER_MOMENTS * MULTIPLE_SCATTERING_LUT_WIDTH * MULTIPLE_SCATTERING_LUT_HEIGHT + 3 * GROUND_IRRADIANCE_SIZE
 }
 
 /// The GPU renderer. See the module docs.
@@ -398,9 +399,9 @@ impl SkyRenderer {
         let multiple_scattering = table(
             device,
             "multiple-scattering LUT",
-            // ln Ψ_ms, then the vertical and the sunward dipole ratio, one above the other
+            // ln Ψ_ms, then the dipole's and the quadrupole's ratios, one above the other
             // (`multiple_scattering_table.wgsl`).
-            extent(MULTIPLE_SCATTERING_LUT_WIDTH, 3 * MULTIPLE_SCATTERING_LUT_HEIGHT, layers),
+            extent(MULTIPLE_SCATTERING_LUT_WIDTH, ORDER_MOMENTS * MULTIPLE_SCATTERING_LUT_HEIGHT, layers),
             d2,
             array,
         );

@@ -45,6 +45,8 @@ pub struct Constituent {
     pub phase: PhaseFunction,
     /// xyz: the phase function's mean cosine ḡ (`PhaseFunction::mean_cosine`).
     pub mean_cosine: [f32; 4],
+    /// xyz: the λ₂ with which it passes on a quadrupole (`PhaseFunction::quadrupole_transfer`).
+    pub quadrupole_transfer: [f32; 4],
 }
 
 #[repr(C)]
@@ -110,7 +112,8 @@ pub struct Light {
     pub irradiance: [f32; 4],
     /// xyz: E/Ω; w: 1 for a sun at a finite position.
     pub disc_radiance: [f32; 4],
-    /// xyz: frame-relative position (m) of a nearby sun.
+    /// xyz: frame-relative position (m) of a nearby sun; w: the body whose reflected light it
+    /// is (`LightSource::emitter`), MAX_BODIES for a sun.
     pub position: [f32; 4],
     pub limb_darkening: LimbDarkening,
 }
@@ -272,15 +275,16 @@ fn atmosphere(a: &skyscatter::atmosphere::Atmosphere) -> Atmosphere {
             absorption: v4(c.absorption, 0.0),
             phase: phase_function(&c.phase),
             mean_cosine: v4(c.phase.mean_cosine(), 0.0),
+            quadrupole_transfer: v4(c.phase.quadrupole_transfer(), 0.0),
         };
     }
     out
 }
 
-/// The scene's suns as the CPU integrator sees them (`Context` builds the same from
-/// `Scene::resolved_suns`, without building its CPU tables).
+/// The scene's lights as the CPU integrator sees them, its suns and its lit bodies
+/// (`lit_bodies::scene_lights`, which `Context` uses too, without building its CPU tables).
 pub fn scene_lights(scene: &Scene) -> Vec<LightSource> {
-    scene.resolved_suns().iter().map(|s| LightSource::from_resolved(s, scene.wavelengths_nm)).collect()
+    skyscatter::lit_bodies::scene_lights(scene)
 }
 
 /// Check what the GPU adds to `Scene::validate`: how many bodies and suns fit its tables.
@@ -308,7 +312,7 @@ pub fn validate_for_gpu(scene: &Scene, lights: &[LightSource]) -> Result<(), Err
         return Err(Error::invalid(
             "suns",
             format!("{} entries", lights.len()),
-            format!("at most {MAX_LIGHTS} suns with --gpu"),
+            format!("at most {MAX_LIGHTS} lights (suns, and lit bodies above render.light_threshold) with --gpu"),
         ));
     }
     Ok(())
@@ -356,7 +360,9 @@ pub fn scene_uniforms(
         slot.direction = v4(l.direction, l.angular_radius as f32);
         slot.irradiance = v4(l.irradiance, l.angular_radius.cos() as f32);
         slot.disc_radiance = v4(l.disc_radiance(), if l.position.is_some() { 1.0 } else { 0.0 });
-        slot.position = v4(l.position.map_or(DVec3::ZERO, |p| p - origin), 0.0);
+        // w: the body the light comes from (`LightSource::emitter`), MAX_BODIES for a sun.
+        let emitter = l.emitter.unwrap_or(MAX_BODIES) as f32;
+        slot.position = v4(l.position.map_or(DVec3::ZERO, |p| p - origin), emitter);
         slot.limb_darkening = LimbDarkening { coefficients: l.limb_darkening.coefficients.map(|a| v4(a, 0.0)) };
     }
     // The sky-view frame of body 0 and light 0, as `SkyView::build` makes it.
@@ -445,7 +451,7 @@ pub fn host_layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> 
     vec![
         host_layout!(DensityProfile: params, kind, pad0, pad1, pad2),
         host_layout!(PhaseFunction: g, kind, pad0, pad1, pad2),
-        host_layout!(Constituent: density, scattering, absorption, phase, mean_cosine),
+        host_layout!(Constituent: density, scattering, absorption, phase, mean_cosine, quadrupole_transfer),
         host_layout!(Refraction: refractivity_at_ground, scale_height, rho_ground, rho_top),
         host_layout!(LimbDarkening: coefficients),
         host_layout!(ApproximateMultipleScattering: min_scattering, min_light_transmittance, gain, height_exponent, light_tint, pad0, pad1, pad2),

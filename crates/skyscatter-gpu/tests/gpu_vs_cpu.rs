@@ -131,6 +131,17 @@ fn lunar_eclipse() {
     check("lunar-eclipse", &scene("lunar-eclipse", 160, 90), Path::RayMarch);
 }
 
+/// A moonlit night: the Moon is the scene's second light (`lit_bodies`), its light not blocked
+/// by the Moon itself, and the Moon's disc drawn as its surface.
+#[test]
+fn earth_moonlit() {
+    let mut s = scene("earth-moonlit", 160, 90);
+    // Half the sky round, the Moon out of the frame: its disc, 10⁵ times the sky's radiance,
+    // would leave only itself among the bright pixels of the mean relative error.
+    s.camera.view_azimuth_deg = 351.0;
+    check("earth-moonlit", &s, Path::RayMarch);
+}
+
 /// The ray-march path on a scene the LUT path would take: the two GPU paths agree with the same
 /// reference.
 #[test]

@@ -7,7 +7,7 @@ use crate::state::SphereMaterial;
 use skyscatter::bodies::filter_light_through_atmospheres;
 use skyscatter::environment_map::{mip_count, CubeUp};
 use skyscatter::render::CameraRig;
-use skyscatter::solar_disc::LimbDarkening;
+use skyscatter::scattering::LightSource;
 use skyscatter::units::{Direction, Position, Spectrum};
 use skyscatter::{Error, Scene};
 use skyscatter_gpu::headless::{environment_cube, environment_sh_buffer};
@@ -164,9 +164,9 @@ impl LitSphere {
 fn sun_beam(scene: &Scene, camera: Position) -> (Direction, Spectrum) {
     match scene.resolved_suns().into_iter().next() {
         Some(s) => {
-            let limb = LimbDarkening::solar(scene.wavelengths_nm);
+            let light = LightSource::from_resolved(&s, scene.wavelengths_nm);
             let x = skyscatter_gpu::renderer::lift_off_surfaces(scene, camera);
-            let t = filter_light_through_atmospheres(&scene.bodies, &[], x, s.direction, s.angular_radius, &limb, None);
+            let t = filter_light_through_atmospheres(&scene.bodies, &[], x, s.direction, &light, None);
             (s.direction, s.sun.irradiance * t)
         }
         None => (Direction::Z, Spectrum::ZERO),

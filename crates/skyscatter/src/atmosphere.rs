@@ -228,6 +228,9 @@ pub struct MediumSample {
     /// much of a vertical dipole in the light around the point its scattering passes on
     /// (`multiple_scattering`). units: m⁻¹.
     pub sigma_s_mean_cosine: ScatteringSpectrum,
+    /// Σ_c σ_s,c λ₂,c over the phase functions that pass on the quadrupole of the light
+    /// around the point (`PhaseFunction::quadrupole_transfer`: Rayleigh's). units: m⁻¹.
+    pub sigma_s_quadrupole: ScatteringSpectrum,
 }
 
 impl Atmosphere {
@@ -295,6 +298,7 @@ impl Atmosphere {
                 s.sigma_t += sigma_s + c.absorption * rho;
                 s.sigma_s_phase += sigma_s * *p;
                 s.sigma_s_mean_cosine += sigma_s * c.phase.mean_cosine();
+                s.sigma_s_quadrupole += sigma_s * c.phase.quadrupole_transfer();
             }
         }
         s

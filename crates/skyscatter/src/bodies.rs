@@ -6,6 +6,7 @@ use crate::atmosphere::Atmosphere;
 use crate::geometry::ray_sphere_segment;
 use crate::multiple_scattering::AtmosphereTables;
 use crate::refraction::refracted_light_transmittance;
+use crate::scattering::LightSource;
 use crate::scene::Body;
 use crate::solar_disc::LimbDarkening;
 use crate::transmittance::{
@@ -109,23 +110,23 @@ fn limb_direction(rel: Position, omega: Direction, radius: f64) -> Direction {
 /// fraction of that at the top of every atmosphere, after crossing all bodies on its way. Optical
 /// depths add, so the transmittances multiply; a body that blocks the straight path contributes
 /// its refracted-light approximation or its penumbra. `skip` leaves one body out (the multiple-
-/// scattering term accounts for its own planet's shadow separately).
+/// scattering term accounts for its own planet's shadow separately); the body a lit body's
+/// light comes from (`LightSource::emitter`) is never in its own way.
 pub fn filter_light_through_atmospheres(
     bodies: &[Body],
     tables: &[Option<AtmosphereTables>],
     x: Position,
     omega_s: Direction,
-    sun_angular_radius: Angle,
-    limb_darkening: &LimbDarkening,
+    light: &LightSource,
     skip: Option<usize>,
 ) -> Spectrum {
     let mut t = Spectrum::ONE;
     for (i, body) in bodies.iter().enumerate() {
-        if Some(i) == skip {
+        if Some(i) == skip || Some(i) == light.emitter {
             continue;
         }
         let table = tables.get(i).and_then(|t| t.as_ref());
-        t *= body_light_transmittance(body, table, x, omega_s, sun_angular_radius, limb_darkening);
+        t *= body_light_transmittance(body, table, x, omega_s, light.angular_radius, &light.limb_darkening);
         if t == Spectrum::ZERO {
             break;
         }

@@ -13,6 +13,7 @@ pub mod ephemeris;
 pub mod error;
 pub mod geometry;
 pub mod lighting;
+pub mod lit_bodies;
 pub mod lut;
 pub mod multiple_scattering;
 pub mod output;

@@ -244,10 +244,29 @@ impl AtmosphereTables {
 /// cosine. B⃗ is given as its vertical and sunward components over A (`ratios`), v by its
 /// cosines with those axes (`view_cosines`). A two-term field can ask a strongly forward phase
 /// for less than nothing (the back-scatter of light from below); the source is floored at 0.
+///
+/// With the quadrupole Q of the whole field (L ≈ A + B⃗·ω + ωᵀQω, Q traceless) the source is
+/// Σ_c σ_s,c (A + ḡ_c B⃗·v + λ₂,c vᵀQv), λ₂ the phase function's second Legendre moment
+/// (Funk–Hecke). Rayleigh's phase has no terms beyond P₂, so for air this is the scattering of
+/// the field's whole angular shape, not an approximation of it. Q is given by its components
+/// over A in the frame (vertical z, sunward x; y across, Q_yy = −Q_zz − Q_xx by tracelessness,
+/// Q_xy = Q_yz = 0 by the solar plane's mirror symmetry) as [Q_zz, Q_xx, Q_xz]/A.
 #[inline]
-pub fn dipole_source(mean: Spectrum, ratios: [Spectrum; 2], cosines: [Number; 2], medium: &MediumSample) -> Spectrum {
-    let dipole = ratios[0] * cosines[0] + ratios[1] * cosines[1];
-    (medium.sigma_s * mean + medium.sigma_s_mean_cosine * mean * dipole).max(Spectrum::ZERO)
+pub fn moments_source(
+    mean: Spectrum,
+    dipole_ratios: [Spectrum; 2],
+    quadrupole_ratios: [Spectrum; 3],
+    cosines: [Number; 2],
+    medium: &MediumSample,
+) -> Spectrum {
+    let [vz, vx] = cosines;
+    let vy2 = (1.0 - vz * vz - vx * vx).max(0.0);
+    let dipole = dipole_ratios[0] * vz + dipole_ratios[1] * vx;
+    let quadrupole = quadrupole_ratios[0] * (vz * vz - vy2)
+        + quadrupole_ratios[1] * (vx * vx - vy2)
+        + quadrupole_ratios[2] * (2.0 * vx * vz);
+    (medium.sigma_s * mean + medium.sigma_s_mean_cosine * mean * dipole + medium.sigma_s_quadrupole * mean * quadrupole)
+        .max(Spectrum::ZERO)
 }
 
 /// The cosines of a view direction with the dipole's axes at the point `rel` (from the centre):
@@ -318,14 +337,14 @@ pub const MAX_SCATTERING_ORDERS: usize = 24;
 
 /// The orders of scattered light, each from the one before, in the spirit of Hillaire 2020
 /// §5.5: the light a point scatters after its first event depends on its radius and sun zenith
-/// cosine only (the planet-only model: one sun, a uniform ground), and is kept as its first two
-/// moments (the mean A_n of L_{n−1} around the point and the dipole B⃗_n of its part the ground
-/// reflected, `Moments`).
+/// cosine only (the planet-only model: one sun, a uniform ground), and is kept as its first
+/// moments (the mean A_n of L_{n−1} around the point, the dipole B⃗_n of its part the ground
+/// reflected and the quadrupole Q_n of all of it, `Moments`).
 ///
 /// L_n is the radiance after exactly n events (a scattering or a ground reflection); its
 /// source at a point, toward a viewer looking along v, is S_1 = Σ_c σ_s,c p_c(ν) T_sun (the
-/// true phase functions) and, for n ≥ 2, S_n = Σ_c σ_s,c (A_n + ḡ_c B⃗_n·v) (`gather_order`,
-/// `dipole_source`):
+/// true phase functions) and, for n ≥ 2, S_n = Σ_c σ_s,c (A_n + ḡ_c B⃗_n·v + λ₂,c vᵀQ_n v)
+/// (`gather_order`, `moments_source`):
 ///
 /// ```text
 ///   L_n(x, ω) = ∫ T(x, y) S_n(y) dt + T(x, g) (a/π) E_{n−1}(g),   E_0 = T_sun μ_g⁺,
@@ -349,7 +368,7 @@ pub const MAX_SCATTERING_ORDERS: usize = 24;
 /// the mean A of all its light, the dipole B⃗ of the part the ground reflected (L ≈ A + B⃗·ω; B⃗
 /// in the vertical plane of the sun by symmetry: a vertical and a sunward component), and a
 /// phase function of mean cosine ḡ scatters it toward a viewer looking along v as A + ḡ B⃗·v
-/// (`dipole_source`), from one order to the next and toward the camera alike. Treated as
+/// (`moments_source`), from one order to the next and toward the camera alike. Treated as
 /// isotropic, the aerosols over a 0.3-albedo ground sent 8 % too much of its light back down in
 /// the red (2 % of the sky's irradiance there). The dipole of the air's own light is left out:
 /// a two-term field cannot hold the narrow aureole that forward scattering makes of it, and
@@ -358,8 +377,21 @@ pub const MAX_SCATTERING_ORDERS: usize = 24;
 /// without), Mars' sky 90° from the sun bluer. Used toward the camera only, the dipole made the
 /// white furnace send up 1.004 of its light at ten times Earth's air: the ground's light and the
 /// sky's must come from the same transport.
+///
+/// The air's own light is not isotropic either, and Rayleigh scattering sees its quadrupole: in
+/// twilight the light around a shadowed point comes from the sunlit air toward the sun, near the
+/// horizon, and Rayleigh's phase sends (1 + cos²θ)·3/4 of it on, 3/4 toward a viewer below
+/// looking up, not the isotropic 1. Rayleigh's phase ends at P₂, so a field's mean and
+/// quadrupole are all it sees: each order keeps Q of its whole light, and the Rayleigh part of
+/// the source passes it on with λ₂ = 1/10 (`PhaseFunction::quadrupole_transfer`); the
+/// forward-peaked phases, whose series goes on, pass on only the mean and the ground's dipole.
+/// Measured against the reference path tracer, the zenith at 9° and 12° below the horizon went
+/// from 1.32 / 1.25 / 1.10 and 1.46 / 1.28 / 1.06 of the reference's (680 / 550 / 440 nm) to
+/// 1.12 / 1.06 / 0.94 and 1.20 / 1.06 / 0.90, and the CDISORT validation's worst direction
+/// from 3.3 % to 2.4 % at the ground and from 2.6 % to 1.5 % at the top (`tests/twilight.rs`,
+/// `validate`).
 pub struct ScatteringOrders {
-    /// Σ_{n≥2} of the orders' light: Ψ_ms and its dipole.
+    /// Σ_{n≥2} of the orders' light: Ψ_ms, its dipole and its quadrupole.
     pub psi: OrderTable,
     /// E_sky per texel of the ground-irradiance layout.
     pub ground_irradiance: Vec<Spectrum>,
@@ -371,6 +403,8 @@ pub struct ScatteringOrders {
 pub struct Moments {
     pub mean: Spectrum,
     pub dipole: [Spectrum; 2],
+    /// Q = (15/8π) ∫ L (ωωᵀ − I/3) dω of the whole field: [Q_zz, Q_xx, Q_xz] (`moments_source`).
+    pub quadrupole: [Spectrum; 3],
 }
 
 impl std::ops::AddAssign for Moments {
@@ -378,31 +412,49 @@ impl std::ops::AddAssign for Moments {
         self.mean += o.mean;
         self.dipole[0] += o.dipole[0];
         self.dipole[1] += o.dipole[1];
+        for (q, p) in self.quadrupole.iter_mut().zip(o.quadrupole) {
+            *q += p;
+        }
     }
 }
 
 impl std::ops::Mul<Spectrum> for Moments {
     type Output = Self;
     fn mul(self, w: Spectrum) -> Self {
-        Self { mean: self.mean * w, dipole: [self.dipole[0] * w, self.dipole[1] * w] }
+        Self {
+            mean: self.mean * w,
+            dipole: [self.dipole[0] * w, self.dipole[1] * w],
+            quadrupole: self.quadrupole.map(|q| q * w),
+        }
     }
 }
 
-/// One order's light around each point of the MS LUT's layout (`Moments`): ln A and the two
-/// components of B⃗/A.
+/// The values an order keeps per texel of the MS LUT's layout (`OrderTable`): ln A, the
+/// dipole's two ratios B/A and the quadrupole's three Q/A. The GPU's tables hold them as as
+/// many tables one above the other.
+pub const ORDER_MOMENTS: usize = 6;
+/// Bounds of the ratios a non-negative field can have: |B⃗| ≤ 3A, and |Q_ij| ≤ 5A (a single
+/// beam along z has Q_zz = (15/8π)(2/3)·4πA = 5A).
+pub const DIPOLE_RATIO_BOUND: f64 = 3.0;
+pub const QUADRUPOLE_RATIO_BOUND: f64 = 5.0;
+
+/// One order's light around each point of the MS LUT's layout (`Moments`): ln A and the
+/// components of B⃗/A and Q/A.
 #[derive(Clone, Debug)]
 pub struct OrderTable {
     /// ln A (`log_for_table`). units of A: sr⁻¹ per unit sun irradiance.
     pub log_mean: Table2,
     /// B⃗/A, vertical and sunward, each in [−3, 3] (|B⃗| ≤ 3A for any L ≥ 0).
     pub dipole_ratio: [Table2; 2],
+    /// Q/A, [Q_zz, Q_xx, Q_xz], each in [−5, 5] (`QUADRUPOLE_RATIO_BOUND`).
+    pub quadrupole_ratio: [Table2; 3],
 }
 
 impl OrderTable {
     /// A placeholder of the layout's size, every texel 0 (ln A = 0, no dipole).
     pub fn new(width: usize, height: usize) -> Self {
         let table = || Table2::new(width, height);
-        Self { log_mean: table(), dipole_ratio: [table(), table()] }
+        Self { log_mean: table(), dipole_ratio: [table(), table()], quadrupole_ratio: [table(), table(), table()] }
     }
 
     fn from_moments(width: usize, height: usize, moments: &[Moments]) -> Self {
@@ -410,7 +462,10 @@ impl OrderTable {
         for (k, m) in moments.iter().enumerate() {
             t.log_mean.data[k] = log_for_table(m.mean);
             for c in 0..2 {
-                t.dipole_ratio[c].data[k] = dipole_ratio(m.mean, m.dipole[c]);
+                t.dipole_ratio[c].data[k] = moment_ratio(m.mean, m.dipole[c], DIPOLE_RATIO_BOUND);
+            }
+            for c in 0..3 {
+                t.quadrupole_ratio[c].data[k] = moment_ratio(m.mean, m.quadrupole[c], QUADRUPOLE_RATIO_BOUND);
             }
         }
         t
@@ -419,10 +474,14 @@ impl OrderTable {
     /// The moments at texel k.
     fn texel(&self, k: usize) -> Moments {
         let a = exp_from_log_table(self.log_mean.data[k]);
-        Moments { mean: a, dipole: [a * self.dipole_ratio[0].data[k], a * self.dipole_ratio[1].data[k]] }
+        Moments {
+            mean: a,
+            dipole: [a * self.dipole_ratio[0].data[k], a * self.dipole_ratio[1].data[k]],
+            quadrupole: [0, 1, 2].map(|c| a * self.quadrupole_ratio[c].data[k]),
+        }
     }
 
-    /// The light scattered at `rel` toward a viewer along `view` (`dipole_source`).
+    /// The light scattered at `rel` toward a viewer along `view` (`moments_source`).
     pub fn source(
         &self,
         rb: Length,
@@ -437,14 +496,15 @@ impl OrderTable {
         // The three tables share a layout: one footprint reads them all.
         let f = self.log_mean.footprint(u, v, (0, self.log_mean.height - 1));
         let mean = exp_from_log_table(self.log_mean.at(&f));
-        let ratios = [self.dipole_ratio[0].at(&f), self.dipole_ratio[1].at(&f)];
-        dipole_source(mean, ratios, view_cosines(rel, view, omega_s), medium)
+        let dipole = [self.dipole_ratio[0].at(&f), self.dipole_ratio[1].at(&f)];
+        let quadrupole = [0, 1, 2].map(|c| self.quadrupole_ratio[c].at(&f));
+        moments_source(mean, dipole, quadrupole, view_cosines(rel, view, omega_s), medium)
     }
 }
 
-/// B/A per channel, clamped to [−3, 3]; 0 where A = 0.
-fn dipole_ratio(a: Spectrum, b: Spectrum) -> Spectrum {
-    let f = |a: f64, b: f64| if a > 0.0 { (b / a).clamp(-3.0, 3.0) } else { 0.0 };
+/// A moment over the mean per channel, clamped to [−bound, bound]; 0 where A = 0.
+fn moment_ratio(a: Spectrum, b: Spectrum, bound: f64) -> Spectrum {
+    let f = |a: f64, b: f64| if a > 0.0 { (b / a).clamp(-bound, bound) } else { 0.0 };
     Spectrum::new(f(a.x, b.x), f(a.y, b.y), f(a.z, b.z))
 }
 
@@ -556,6 +616,10 @@ fn gather_order(
                     m.mean += l * (P_U * d_omega);
                     m.dipole[0] += reflected * (3.0 * P_U * mu * d_omega);
                     m.dipole[1] += reflected * (3.0 * P_U * omega.x * d_omega);
+                    let q = l * (15.0 / (8.0 * PI) * d_omega);
+                    m.quadrupole[0] += q * (mu * mu - 1.0 / 3.0);
+                    m.quadrupole[1] += q * (omega.x * omega.x - 1.0 / 3.0);
+                    m.quadrupole[2] += q * (omega.x * mu);
                 }
             }
             m

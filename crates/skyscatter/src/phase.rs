@@ -79,6 +79,42 @@ impl PhaseFunction {
         }
     }
 
+    /// The second Legendre moment λ₂ = ∫ P₂(ν) p(ν) dω: how much of a quadrupole in the light
+    /// around the point its scattering passes on (Funk–Hecke: a field term of degree l leaves a
+    /// phase function scaled by λ_l). 0 isotropic; 1/10 Rayleigh (p = (1 + P₂/2)/4π);
+    /// g² Henyey–Greenstein; for Cornette–Shanks, p = (2 + P₂) p_HG/(2 + g²) and P₂² =
+    /// (18/35)P₄ + (2/7)P₂ + 1/5 give ((16/7)g² + (18/35)g⁴ + 1/5)/(2 + g²). units: 1.
+    pub fn second_moment(&self) -> Spectrum {
+        let cornette_shanks = |g: f64| {
+            let g2 = g * g;
+            (16.0 / 7.0 * g2 + 18.0 / 35.0 * g2 * g2 + 0.2) / (2.0 + g2)
+        };
+        match self {
+            PhaseFunction::Isotropic => Spectrum::ZERO,
+            PhaseFunction::Rayleigh => Spectrum::splat(0.1),
+            PhaseFunction::HenyeyGreenstein { g } => *g * *g,
+            PhaseFunction::CornetteShanks { g } => {
+                Spectrum::new(cornette_shanks(g.x), cornette_shanks(g.y), cornette_shanks(g.z))
+            }
+        }
+    }
+
+    /// The λ₂ with which the scattering orders pass on the quadrupole of the light around a
+    /// point (`multiple_scattering::moments_source`): the phase's own (`second_moment`) for the
+    /// phases whose Legendre series ends at P₂ (isotropic, Rayleigh), for which the field's mean
+    /// and quadrupole are all the phase sees of it, so that their scattering of the orders' light
+    /// is exact in its angular shape; 0 for the forward-peaked phases, whose series goes on as
+    /// g^l and whose l = 1 and l ≥ 3 terms of the air's light the orders do not keep either (see
+    /// `ScatteringOrders`). Measured against the reference path tracer's twilight zenith at 9°
+    /// below the horizon: with g² for the aerosol as well the sky came out 14–21 % dark in red
+    /// and green; with the aerosol's left out, within 12 %, as at every depression to 12°.
+    pub fn quadrupole_transfer(&self) -> Spectrum {
+        match self {
+            PhaseFunction::Isotropic | PhaseFunction::Rayleigh => self.second_moment(),
+            PhaseFunction::HenyeyGreenstein { .. } | PhaseFunction::CornetteShanks { .. } => Spectrum::ZERO,
+        }
+    }
+
     /// The asymmetry parameters, if any, for validation.
     pub fn asymmetry(&self) -> Option<Spectrum> {
         match self {
@@ -154,6 +190,28 @@ mod tests {
             for c in 0..3 {
                 let moment = 2.0 * PI * simpson(|mu| mu * phase.evaluate(mu)[c], 200_000);
                 assert!((moment - g[c]).abs() < 1e-7, "{phase:?} channel {c}: ∫Pν dω = {moment}, mean_cosine {}", g[c]);
+            }
+        }
+    }
+
+    #[test]
+    fn second_moment_is_the_legendre_moment() {
+        // As `mean_cosine_is_the_first_moment`: 1e-7 of round-off and truncation.
+        for phase in [
+            PhaseFunction::Isotropic,
+            PhaseFunction::Rayleigh,
+            PhaseFunction::HenyeyGreenstein { g: Spectrum::new(-0.4, 0.3, 0.8) },
+            PhaseFunction::CornetteShanks { g: Spectrum::new(-0.4, 0.3, 0.8) },
+        ] {
+            let l2 = phase.second_moment();
+            for c in 0..3 {
+                let p2 = |mu: f64| 0.5 * (3.0 * mu * mu - 1.0);
+                let moment = 2.0 * PI * simpson(|mu| p2(mu) * phase.evaluate(mu)[c], 200_000);
+                assert!(
+                    (moment - l2[c]).abs() < 1e-7,
+                    "{phase:?} channel {c}: ∫P₂p dω = {moment}, second_moment {}",
+                    l2[c]
+                );
             }
         }
     }

@@ -12,6 +12,7 @@ pub const PRESETS: &[(&str, &str)] = &[
     ("earth-orbit", include_str!("../presets/earth-orbit.toml")),
     ("lunar-eclipse", include_str!("../presets/lunar-eclipse.toml")),
     ("full-moon", include_str!("../presets/full-moon.toml")),
+    ("earth-moonlit", include_str!("../presets/earth-moonlit.toml")),
 ];
 
 /// The default scene of `skyscatter render` with no flags.

@@ -184,8 +184,7 @@ impl Context {
                                 &self.tables,
                                 point,
                                 omega_s,
-                                light.angular_radius,
-                                &light.limb_darkening,
+                                light,
                                 None,
                             )[c];
                             sunlit |= t > 0.0;
@@ -238,8 +237,7 @@ impl Context {
                                     &self.tables,
                                     lifted,
                                     omega_s,
-                                    light.angular_radius,
-                                    &light.limb_darkening,
+                                    light,
                                     None,
                                 )[c];
                                 sunlit |= t > 0.0;

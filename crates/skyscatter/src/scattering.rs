@@ -34,6 +34,9 @@ pub struct LightSource {
     pub position: Option<Position>,
     /// The disc's limb darkening at the channels' wavelengths (`solar_disc.rs`).
     pub limb_darkening: LimbDarkening,
+    /// The body whose reflected sunlight this light is (`lit_bodies`), or `None` for a sun. The
+    /// body is not in the way of its own light, and is drawn as a surface, not as a disc.
+    pub emitter: Option<usize>,
 }
 
 impl LightSource {
@@ -45,6 +48,7 @@ impl LightSource {
             irradiance: s.sun.irradiance,
             position: s.sun.position_m,
             limb_darkening: LimbDarkening::solar(wavelengths_nm),
+            emitter: None,
         }
     }
 
@@ -55,8 +59,11 @@ impl LightSource {
 
     /// Radiance of the uniform disc: E / Ω with Ω = 2π(1 − cos α), taken as 4π sin²(α/2): the
     /// difference 1 − cos α keeps no digits below α ≈ 1e-8 rad and few below 1e-6. units:
-    /// irradiance sr⁻¹.
+    /// irradiance sr⁻¹. 0 for a lit body's light, whose disc is the body's surface.
     pub fn disc_radiance(&self) -> Spectrum {
+        if self.emitter.is_some() {
+            return Spectrum::ZERO;
+        }
         let half = (0.5 * self.angular_radius).sin();
         let omega = 4.0 * PI * half * half;
         if omega > 0.0 {
@@ -91,8 +98,7 @@ impl Context {
     /// Validate the scene and precompute each atmosphere's tables.
     pub fn new(scene: Scene) -> Result<Self, Error> {
         scene.validate()?;
-        let lights =
-            scene.resolved_suns().iter().map(|s| LightSource::from_resolved(s, scene.wavelengths_nm)).collect();
+        let lights = crate::lit_bodies::scene_lights(&scene);
         let tables =
             scene.bodies.iter().map(|b| b.atmosphere.as_ref().map(|a| AtmosphereTables::shared(a, b.albedo))).collect();
         Ok(Self { scene, lights, tables, reference: Default::default() })
@@ -178,15 +184,7 @@ impl Context {
         if self.scene.bodies.len() == 1 {
             return Spectrum::ONE;
         }
-        filter_light_through_atmospheres(
-            &self.scene.bodies,
-            self.tables_for_light(),
-            p,
-            omega_s,
-            light.angular_radius,
-            &light.limb_darkening,
-            Some(i),
-        )
+        filter_light_through_atmospheres(&self.scene.bodies, self.tables_for_light(), p, omega_s, light, Some(i))
     }
 
     /// The share of `light` reaching `x` (scene frame) through every body and atmosphere on its
@@ -198,8 +196,7 @@ impl Context {
             self.tables_for_light(),
             x,
             light.direction_from(x),
-            light.angular_radius,
-            &light.limb_darkening,
+            light,
             None,
         )
     }

@@ -338,10 +338,19 @@ pub struct RenderSettings {
     /// mode gathers that light by path tracing instead; `none` leaves it out.
     #[serde(default = "yes")]
     pub ground_sky_irradiance: bool,
+    /// A lit body (the Moon) is a light of the scene where its light at the observer is above
+    /// this share of the brightest light's (`lit_bodies::scene_lights`). The full Moon sends
+    /// about 2.4·10⁻⁶ of the Sun's light, a quarter Moon about 2·10⁻⁷, a crescent 4 days from
+    /// the new Moon about 3·10⁻⁸. domain: [0, 1].
+    #[serde(default = "default_light_threshold")]
+    pub light_threshold: f64,
 }
 
 fn default_view_steps() -> u32 {
     64
+}
+fn default_light_threshold() -> f64 {
+    1e-8
 }
 fn yes() -> bool {
     true
@@ -641,6 +650,9 @@ impl Scene {
         }
         if !(4..=4096).contains(&self.render.view_steps) {
             return Err(Error::invalid("render.view_steps", self.render.view_steps, "4 to 4096"));
+        }
+        if !(0.0..=1.0).contains(&self.render.light_threshold) {
+            return Err(Error::invalid("render.light_threshold", self.render.light_threshold, "0 to 1"));
         }
         Ok(())
     }

@@ -253,6 +253,10 @@ pub fn spectral_scene(scene: &Scene, wavelengths_nm: [f64; 3]) -> Result<Scene, 
     let mut s = scene.clone();
     s.wavelengths_nm = wavelengths_nm;
     for (i, body) in s.bodies.iter_mut().enumerate() {
+        // A body's albedo is given at the scene's channels: at other wavelengths it is
+        // interpolated linearly between them and held beyond (the Moon's reddish regolith).
+        body.albedo =
+            Spectrum::from_array(wavelengths_nm.map(|l| channel_interpolation(scene.wavelengths_nm, body.albedo, l)));
         if let Some(a) = &mut body.atmosphere {
             for (j, c) in a.constituents.iter_mut().enumerate() {
                 let model = c.spectral.clone().ok_or_else(|| {
@@ -282,9 +286,39 @@ pub fn spectral_scene(scene: &Scene, wavelengths_nm: [f64; 3]) -> Result<Scene, 
     Ok(s)
 }
 
+/// A quantity given per channel (at `channels_nm`, in any order) at `wavelength_nm`: linear
+/// between the two nearest channels, held beyond the outermost.
+pub fn channel_interpolation(channels_nm: [f64; 3], values: Spectrum, wavelength_nm: f64) -> f64 {
+    let mut points: Vec<(f64, f64)> = (0..3).map(|c| (channels_nm[c], values[c])).collect();
+    points.sort_by(|a, b| a.0.total_cmp(&b.0));
+    if wavelength_nm <= points[0].0 {
+        return points[0].1;
+    }
+    for w in points.windows(2) {
+        let ((l0, v0), (l1, v1)) = (w[0], w[1]);
+        if wavelength_nm <= l1 {
+            return if l1 > l0 { v0 + (v1 - v0) * (wavelength_nm - l0) / (l1 - l0) } else { v1 };
+        }
+    }
+    points[2].1
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn channel_values_are_interpolated_in_wavelength() {
+        let channels = [680.0, 550.0, 440.0];
+        let v = Spectrum::new(0.3, 0.2, 0.1);
+        // At the channels themselves, halfway between two, and held beyond the ends.
+        for (l, expected) in
+            [(680.0, 0.3), (550.0, 0.2), (440.0, 0.1), (495.0, 0.15), (615.0, 0.25), (380.0, 0.1), (800.0, 0.3)]
+        {
+            let got = channel_interpolation(channels, v, l);
+            assert!((got - expected).abs() < 1e-12, "{l} nm: {got} against {expected}");
+        }
+    }
 
     #[test]
     fn cie_y_integrates_to_106_86() {

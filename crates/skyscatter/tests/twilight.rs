@@ -38,13 +38,33 @@ fn the_reference_converges_in_deep_twilight() {
     }
 }
 
+/// The LUT path's zenith at the ground against the reference path tracer's, from sunset into
+/// deep twilight: within 10 % from the horizon to 6° below it and within 25 % at 12° below.
+/// Measured (lut / reference at 680, 550, 440 nm): 0° 1.002 0.973 0.950; −3° 0.99 0.97 0.94;
+/// −6° 1.008 1.012 0.936; −12° 1.195 1.061 0.896. Before the orders kept the quadrupole that
+/// Rayleigh scattering sees (`ScatteringOrders`) −12° was 1.46 1.28 1.06, and with the series
+/// of isotropic orders 2.1–2.9. The reference's own noise is a few percent at −12° (see
+/// `the_reference_converges_in_deep_twilight`), inside what the bounds leave.
+#[test]
+fn lut_twilight_zenith_follows_the_reference() {
+    for (elevation, bound) in [(0.0, 0.10), (-3.0, 0.10), (-6.0, 0.10), (-12.0, 0.25)] {
+        let lut = zenith(&Context::new(twilight_scene(elevation, MultipleScatteringMode::Lut)).unwrap(), 0.0);
+        let reference =
+            zenith(&Context::new(twilight_scene(elevation, MultipleScatteringMode::Reference)).unwrap(), 0.0);
+        let ratio = lut / reference;
+        eprintln!("sun {elevation:>5}°: zenith lut / reference {:.3} {:.3} {:.3}", ratio.x, ratio.y, ratio.z);
+        for c in 0..3 {
+            assert!((ratio[c] - 1.0).abs() <= bound, "sun {elevation}°, channel {c}: lut / reference {ratio:?}");
+        }
+    }
+}
+
 /// The figures of the LUT path against the reference through twilight: zenith radiance at the
-/// ground per unit solar irradiance. Minutes on two cores, so run on request (`-- --ignored`).
-/// Measured (lut / reference at 680, 550, 440 nm): 0° 1.04 1.06 1.07; −2° 1.02; −4° 1.29 1.53
-/// 1.56; −6° 1.12 1.19 1.17; −9° 2.2–2.5; −12° 2.1–2.9. The LUT's isotropic-neighbourhood
-/// assumption (one μ_s for all the air a point's higher orders come from) over-lights the
-/// shadowed air; the reference must at least find light at every angle (the old one returned 0
-/// at −12°).
+/// ground per unit solar irradiance, at more depressions than the test above. Minutes on two
+/// cores, so run on request (`-- --ignored`). Measured (lut / reference at 680, 550, 440 nm):
+/// 0° 1.002 0.973 0.950; −2° 0.992 0.969 0.940; −4° 0.990 0.980 0.942; −6° 1.008 1.012 0.936;
+/// −9° 1.121 1.064 0.941; −12° 1.195 1.061 0.896. The reference must at least find light at
+/// every angle (the old one returned 0 at −12°).
 #[test]
 #[ignore]
 fn twilight_figures() {
@@ -97,11 +117,11 @@ fn horizontal_illuminance_lux(elevation_deg: f64, n: usize) -> f64 {
 /// Twilight illuminance against what is measured: the AMS Glossary of Meteorology ("twilight")
 /// gives 410–585 lx with the sun's centre on the horizon, 2–3.5 lx at −6° and about 0.008 lx at
 /// −12° (of which about 10⁻³ lx is airglow and starlight, which the model does not have).
-/// Measured here: 874 lx, 5.4 lx and 0.0099 lx (it was 1,114, 12.7 and 0.036 lx before the
+/// Measured here: 891 lx, 5.8 lx and 0.0147 lx (it was 1,114, 12.7 and 0.036 lx before the
 /// refraction was traced along the bent path and the twilight tables interpolated in the
-/// logarithm). The reference path tracer agrees with the LUT path to 10 % there
-/// (`twilight_figures`, `twilight_sky_irradiance_figures`), so what remains, 1.2–1.5× the
-/// measured upper ends, is the `earth` atmosphere rather than the solver. The bound, a factor 2
+/// logarithm). The reference path tracer agrees with the LUT path to 9 % at 0° and −6° and
+/// 15 % at −12° in the sky's irradiance (`twilight_sky_irradiance_figures`), so what remains,
+/// 1.5–1.8× the measured upper ends, is the `earth` atmosphere rather than the solver. The bound, a factor 2
 /// either side of the measured range, is one the old model failed at −6° and −12°.
 #[test]
 fn twilight_illuminance_against_measurements() {

@@ -8,6 +8,8 @@ struct MediumSample {
     sigma_s_phase: Spectrum,
     /// Σ_c σ_s,c ḡ_c (`MediumSample::sigma_s_mean_cosine`).
     sigma_s_mean_cosine: Spectrum,
+    /// Σ_c σ_s,c λ₂,c (`MediumSample::sigma_s_quadrupole`).
+    sigma_s_quadrupole: Spectrum,
 }
 
 /// R_a − R_p. units: m.
@@ -36,7 +38,7 @@ fn extinction(atmosphere: u32, altitude: Length) -> Spectrum {
 fn sample_medium(atmosphere: u32, altitude: Length, light: u32) -> MediumSample {
     let n = scene.bodies[atmosphere].atmosphere.constituent_count;
     let thickness = thickness(atmosphere);
-    var s = MediumSample(Spectrum(0.0), Spectrum(0.0), Spectrum(0.0), Spectrum(0.0));
+    var s = MediumSample(Spectrum(0.0), Spectrum(0.0), Spectrum(0.0), Spectrum(0.0), Spectrum(0.0));
     for (var c = 0u; c < n; c++) {
         let constituent = &scene.bodies[atmosphere].atmosphere.constituents[c];
         let rho = density(constituent.density, altitude, thickness);
@@ -46,6 +48,7 @@ fn sample_medium(atmosphere: u32, altitude: Length, light: u32) -> MediumSample 
             s.sigma_t += sigma_s + constituent.absorption.xyz * rho;
             s.sigma_s_phase += sigma_s * ray_phase_values[light][c];
             s.sigma_s_mean_cosine += sigma_s * constituent.mean_cosine.xyz;
+            s.sigma_s_quadrupole += sigma_s * constituent.quadrupole_transfer.xyz;
         }
     }
     return s;

@@ -95,11 +95,15 @@ fn limb_direction(rel: Position, omega: Direction, radius: Length) -> Direction 
 
 /// The writeup's `filterLightThroughAtmospheres`: the sunlight reaching x after crossing every
 /// body on its way; the transmittances multiply. `skip` leaves one body out (a value ≥
-/// MAX_BODIES skips none); `use_tables` as in `body_light_transmittance`.
-fn filter_light_through_atmospheres(use_tables: bool, x: Position, omega_s: Direction, sun_angular_radius: Angle, limb_darkening: LimbDarkening, skip: u32) -> Spectrum {
+/// MAX_BODIES skips none), and the light's own body (`light_emitter`) is never in its way;
+/// `use_tables` as in `body_light_transmittance`.
+fn filter_light_through_atmospheres(use_tables: bool, x: Position, omega_s: Direction, light: u32, skip: u32) -> Spectrum {
+    let sun_angular_radius = scene.lights[light].direction.w;
+    let limb_darkening = scene.lights[light].limb_darkening;
+    let emitter = light_emitter(light);
     var t = Spectrum(1.0);
     for (var i = 0u; i < scene.body_count; i++) {
-        if (i == skip) {
+        if (i == skip || i == emitter) {
             continue;
         }
         t *= body_light_transmittance(i, use_tables, x, omega_s, sun_angular_radius, limb_darkening);
@@ -108,4 +112,9 @@ fn filter_light_through_atmospheres(use_tables: bool, x: Position, omega_s: Dire
         }
     }
     return t;
+}
+
+/// The body whose reflected sunlight light `l` is (`LightSource::emitter`); MAX_BODIES for a sun.
+fn light_emitter(l: u32) -> u32 {
+    return u32(scene.lights[l].position.w);
 }

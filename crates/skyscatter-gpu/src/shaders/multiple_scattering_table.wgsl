@@ -1,31 +1,37 @@
 // Lookup in the multiple-scattering LUT (`AtmosphereTables::multiple_scattering`).
 
-// The table is three MULTIPLE_SCATTERING_LUT_HEIGHTs tall: rows [0, H) hold ln Ψ_ms
-// (`AtmosphereTables::multiple_scattering`), rows [H, 2H) and [2H, 3H) the vertical and the
-// sunward dipole ratio (`AtmosphereTables::multiple_scattering_dipole`), each part interpolated
-// within itself.
+// The table is ORDER_MOMENTS MULTIPLE_SCATTERING_LUT_HEIGHTs tall: rows [0, H) hold ln Ψ_ms
+// (`AtmosphereTables::multiple_scattering`), the next 2H the vertical and the sunward dipole
+// ratio, the last 3H the quadrupole's ratios [Q_zz, Q_xx, Q_xz]/A (`OrderTable`), each part
+// interpolated within itself.
 
 /// The higher orders' source at `rel` (from the body's centre) toward a viewer looking along
-/// `view`, the sun along `omega_s`: σ_s Ψ_ms + Σσ_s ḡ Ψ⃗_B · view
-/// (`AtmosphereTables::multiple_scattering_source`). units: m⁻¹ sr⁻¹.
+/// `view`, the sun along `omega_s` (`AtmosphereTables::multiple_scattering_source`).
+/// units: m⁻¹ sr⁻¹.
 fn multiple_scattering_source(tables: u32, rel: Position, view: Direction, omega_s: Direction, medium: MediumSample) -> Spectrum {
     let a = &scene.bodies[tables].atmosphere;
     let r = length(rel);
     let uv = multiple_scattering_uv_from_r_mu_s(a.bottom_radius, a.top_radius, r, dot(rel, omega_s) / r);
     let h = MULTIPLE_SCATTERING_LUT_HEIGHT;
-    let size = vec2<u32>(MULTIPLE_SCATTERING_LUT_WIDTH, 3u * h);
-    let third = 1.0 / 3.0;
-    let psi = exp_from_log_table(sample_table(multiple_scattering_lut, tables, vec2<f32>(uv.x, third * uv.y), size, 0u, h - 1u));
-    let vertical = sample_table(multiple_scattering_lut, tables, vec2<f32>(uv.x, third * (uv.y + 1.0)), size, h, 2u * h - 1u);
-    let sunward = sample_table(multiple_scattering_lut, tables, vec2<f32>(uv.x, third * (uv.y + 2.0)), size, 2u * h, 3u * h - 1u);
-    return dipole_source(psi, vertical, sunward, view_cosines(rel, view, omega_s), medium);
+    let size = vec2<u32>(MULTIPLE_SCATTERING_LUT_WIDTH, ORDER_MOMENTS * h);
+    let part = 1.0 / f32(ORDER_MOMENTS);
+    var m: array<Spectrum, ORDER_MOMENTS>;
+    for (var c = 0u; c < ORDER_MOMENTS; c++) {
+        m[c] = sample_table(multiple_scattering_lut, tables, vec2<f32>(uv.x, part * (uv.y + f32(c))), size, c * h, (c + 1u) * h - 1u);
+    }
+    return moments_source(m, view_cosines(rel, view, omega_s), medium);
 }
 
-/// Σ_c σ_s,c (A + ḡ_c B⃗·v) for a field of mean A and dipole B⃗ (its vertical and sunward
-/// components over A), floored at 0 (`dipole_source`).
-fn dipole_source(mean: Spectrum, vertical: Spectrum, sunward: Spectrum, cosines: vec2<f32>, medium: MediumSample) -> Spectrum {
-    let dipole = vertical * cosines.x + sunward * cosines.y;
-    return max(medium.sigma_s * mean + medium.sigma_s_mean_cosine * mean * dipole, Spectrum(0.0));
+/// Σ_c σ_s,c (A + ḡ_c B⃗·v + λ₂,c vᵀQv) for a field given as `OrderTable` holds it (ln A, then
+/// B⃗ and Q over A), floored at 0 (`moments_source`).
+fn moments_source(m: array<Spectrum, ORDER_MOMENTS>, cosines: vec2<f32>, medium: MediumSample) -> Spectrum {
+    let mean = exp_from_log_table(m[0]);
+    let vz = cosines.x;
+    let vx = cosines.y;
+    let vy2 = max(1.0 - vz * vz - vx * vx, 0.0);
+    let dipole = m[1] * vz + m[2] * vx;
+    let quadrupole = m[3] * (vz * vz - vy2) + m[4] * (vx * vx - vy2) + m[5] * (2.0 * vx * vz);
+    return max(medium.sigma_s * mean + medium.sigma_s_mean_cosine * mean * dipole + medium.sigma_s_quadrupole * mean * quadrupole, Spectrum(0.0));
 }
 
 /// The cosines of `view` with the local vertical at `rel` and the horizontal direction toward

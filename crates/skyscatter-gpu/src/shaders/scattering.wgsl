@@ -48,7 +48,7 @@ fn step_source(i: u32, rel: Position, dir: Direction) -> StepSource {
         let own = body_light_transmittance(i, use_tables, p, omega_s, light.direction.w, light.limb_darkening);
         var others = Spectrum(1.0);
         if (SEVERAL_BODIES && scene.body_count != 1u) {
-            others = filter_light_through_atmospheres(use_tables, p, omega_s, light.direction.w, light.limb_darkening, i);
+            others = filter_light_through_atmospheres(use_tables, p, omega_s, l, i);
         }
         let t_light = own * others;
         var s = medium.sigma_s_phase * t_light;
@@ -115,7 +115,7 @@ fn surface_radiance(i: u32, q_in: Position, toward_viewer: Direction) -> Spectru
         let cos_s = dot(n, omega_s);
         var others = Spectrum(1.0);
         if (SEVERAL_BODIES && scene.body_count != 1u) {
-            others = filter_light_through_atmospheres(use_tables, q, omega_s, light.direction.w, light.limb_darkening, i);
+            others = filter_light_through_atmospheres(use_tables, q, omega_s, k, i);
         }
         var reflected = Spectrum(0.0);
         if (cos_s > 0.0) {

@@ -1,22 +1,24 @@
-// Passes: the scattering orders one by one (`ScatteringOrders::build`), then Ψ_ms, its dipole
-// and the ground's sky irradiance from their sum (`Pass::atmosphere_tables` lists the order).
+// Passes: the scattering orders one by one (`ScatteringOrders::build`), then Ψ_ms, its dipole,
+// its quadrupole and the ground's sky irradiance from their sum (`Pass::atmosphere_tables`
+// lists the order).
 //
-// Each order's light around the MS LUT's points (`Moments`: its mean A and its dipole B⃗ by the
-// vertical and the sunward component) and its irradiance on the ground live in
-// `scattering_orders`, a storage buffer laid out per body (in vec4s, xyz used):
+// Each order's light around the MS LUT's points (`Moments`: its mean A, its dipole B⃗ by the
+// vertical and the sunward component, its quadrupole by Q_zz, Q_xx, Q_xz; M = ORDER_MOMENTS
+// values per texel) and its irradiance on the ground live in `scattering_orders`, a storage
+// buffer laid out per body (in vec4s, xyz used):
 //
-//   [order_slot(s) + 3k]          ln A of texel k of slot s (two slots: order n is in n % 2)
-//   [order_slot(s) + 3k + 1, + 2] B_vertical/A, B_sunward/A
-//   [PSI_SUM + 3k], [+ 1], [+ 2]  Σ A, Σ B_vertical, Σ B_sunward over the orders so far
+//   [order_slot(s) + Mk]          ln A of texel k of slot s (two slots: order n is in n % 2)
+//   [order_slot(s) + Mk + 1 … 5]  B_vertical/A, B_sunward/A, Q_zz/A, Q_xx/A, Q_xz/A
+//   [PSI_SUM + Mk + 0 … 5]        Σ A, Σ B_vertical, … Σ Q_xz over the orders so far
 //   [ground_slot(s) + k]          E_n of ground-irradiance texel k, order n in slot n % 2
 //   [GROUND_SUM + k]              Σ E_n
 //
 // A pass reads one slot and writes the other, so no texel is read and written by one dispatch.
 
 const ORDER_TEXELS: u32 = MULTIPLE_SCATTERING_LUT_WIDTH * MULTIPLE_SCATTERING_LUT_HEIGHT;
-const PSI_SUM: u32 = 6u * ORDER_TEXELS;
-const GROUND_SUM: u32 = 9u * ORDER_TEXELS + 2u * GROUND_IRRADIANCE_SIZE;
-const ORDERS_STRIDE: u32 = 9u * ORDER_TEXELS + 3u * GROUND_IRRADIANCE_SIZE;
+const PSI_SUM: u32 = 2u * ORDER_MOMENTS * ORDER_TEXELS;
+const GROUND_SUM: u32 = 3u * ORDER_MOMENTS * ORDER_TEXELS + 2u * GROUND_IRRADIANCE_SIZE;
+const ORDERS_STRIDE: u32 = 3u * ORDER_MOMENTS * ORDER_TEXELS + 3u * GROUND_IRRADIANCE_SIZE;
 /// The slot marker of the sun's own light (L_1's source, `OrderSource::Sun`).
 const SUN_SOURCE: u32 = 2u;
 
@@ -25,22 +27,28 @@ const HIGHER_ORDER_DIRECTIONS: u32 = HIGHER_ORDER_MU_SAMPLES * HIGHER_ORDER_PHI_
 const GROUND_IRRADIANCE_DIRECTIONS: u32 = GROUND_IRRADIANCE_MU_SAMPLES * GROUND_IRRADIANCE_PHI_SAMPLES;
 
 fn order_slot(layer: u32, slot: u32) -> u32 {
-    return layer * ORDERS_STRIDE + slot * 3u * ORDER_TEXELS;
+    return layer * ORDERS_STRIDE + slot * ORDER_MOMENTS * ORDER_TEXELS;
 }
 
 fn ground_slot(layer: u32, slot: u32) -> u32 {
-    return layer * ORDERS_STRIDE + 9u * ORDER_TEXELS + slot * GROUND_IRRADIANCE_SIZE;
+    return layer * ORDERS_STRIDE + 3u * ORDER_MOMENTS * ORDER_TEXELS + slot * GROUND_IRRADIANCE_SIZE;
 }
 
-/// The moments of texel k of a slot: A, B_vertical, B_sunward (`OrderTable::texel`).
-fn order_texel(layer: u32, slot: u32, k: u32) -> array<Spectrum, 3> {
-    let base = order_slot(layer, slot) + 3u * k;
+/// The moments of texel k of a slot: A, B_vertical, B_sunward, Q_zz, Q_xx, Q_xz
+/// (`OrderTable::texel`).
+fn order_texel(layer: u32, slot: u32, k: u32) -> array<Spectrum, ORDER_MOMENTS> {
+    let base = order_slot(layer, slot) + ORDER_MOMENTS * k;
     let a = exp_from_log_table(scattering_orders[base].xyz);
-    return array<Spectrum, 3>(a, a * scattering_orders[base + 1u].xyz, a * scattering_orders[base + 2u].xyz);
+    var m: array<Spectrum, ORDER_MOMENTS>;
+    m[0] = a;
+    for (var c = 1u; c < ORDER_MOMENTS; c++) {
+        m[c] = a * scattering_orders[base + c].xyz;
+    }
+    return m;
 }
 
 /// `OrderTable::source`: the order's light scattered at `rel` toward a viewer along `view`,
-/// ln A and the dipole ratios each interpolated bilinearly.
+/// ln A and the ratios each interpolated bilinearly.
 fn order_source(layer: u32, slot: u32, rel: Position, view: Direction, omega_s: Direction, medium: MediumSample) -> Spectrum {
     let a = &scene.bodies[layer].atmosphere;
     let r = length(rel);
@@ -48,15 +56,15 @@ fn order_source(layer: u32, slot: u32, rel: Position, view: Direction, omega_s: 
     let size = vec2<u32>(MULTIPLE_SCATTERING_LUT_WIDTH, MULTIPLE_SCATTERING_LUT_HEIGHT);
     let t = bilinear_taps(uv, size, 0u, MULTIPLE_SCATTERING_LUT_HEIGHT - 1u);
     let base = order_slot(layer, slot);
-    let k00 = base + 3u * (t.lo.y * size.x + t.lo.x);
-    let k10 = base + 3u * (t.lo.y * size.x + t.hi.x);
-    let k01 = base + 3u * (t.hi.y * size.x + t.lo.x);
-    let k11 = base + 3u * (t.hi.y * size.x + t.hi.x);
-    var m: array<Spectrum, 3>;
-    for (var c = 0u; c < 3u; c++) {
+    let k00 = base + ORDER_MOMENTS * (t.lo.y * size.x + t.lo.x);
+    let k10 = base + ORDER_MOMENTS * (t.lo.y * size.x + t.hi.x);
+    let k01 = base + ORDER_MOMENTS * (t.hi.y * size.x + t.lo.x);
+    let k11 = base + ORDER_MOMENTS * (t.hi.y * size.x + t.hi.x);
+    var m: array<Spectrum, ORDER_MOMENTS>;
+    for (var c = 0u; c < ORDER_MOMENTS; c++) {
         m[c] = bilinear_mix(scattering_orders[k00 + c].xyz, scattering_orders[k10 + c].xyz, scattering_orders[k01 + c].xyz, scattering_orders[k11 + c].xyz, t.f);
     }
-    return dipole_source(exp_from_log_table(m[0]), m[1], m[2], view_cosines(rel, view, omega_s), medium);
+    return moments_source(m, view_cosines(rel, view, omega_s), medium);
 }
 
 /// `sample_mu_s_log_table` on a ground slot: E at μ_s, interpolated in the logarithm.
@@ -119,6 +127,9 @@ fn march_planet_ray(layer: u32, x: Position, omega: Direction, omega_s: Directio
 var<workgroup> partial_mean: array<vec3<f32>, MS_SPHERE_DIRECTIONS>;
 var<workgroup> partial_vertical: array<vec3<f32>, MS_SPHERE_DIRECTIONS>;
 var<workgroup> partial_sunward: array<vec3<f32>, MS_SPHERE_DIRECTIONS>;
+var<workgroup> partial_zz: array<vec3<f32>, MS_SPHERE_DIRECTIONS>;
+var<workgroup> partial_xx: array<vec3<f32>, MS_SPHERE_DIRECTIONS>;
+var<workgroup> partial_xz: array<vec3<f32>, MS_SPHERE_DIRECTIONS>;
 
 /// `gather_order`: one workgroup per texel and layer, one invocation per direction of the
 /// sphere. Reads the order in slot `source` (or the sun) and the ground's E in `ground`
@@ -167,6 +178,11 @@ fn gather_order(group: vec3<u32>, lid: u32, source: u32, ground: u32, target_slo
         partial_mean[lid] = l * (P_U * d_omega);
         partial_vertical[lid] = reflected * (3.0 * P_U * mu * d_omega);
         partial_sunward[lid] = reflected * (3.0 * P_U * omega.x * d_omega);
+        // The quadrupole of the whole field, (15/8π) ∫ L (ωωᵀ − I/3) dω.
+        let q = l * (15.0 / (8.0 * PI) * d_omega);
+        partial_zz[lid] = q * (mu * mu - 1.0 / 3.0);
+        partial_xx[lid] = q * (omega.x * omega.x - 1.0 / 3.0);
+        partial_xz[lid] = q * (omega.x * mu);
     }
     workgroupBarrier();
     if (valid && lid == 0u) {
@@ -174,19 +190,28 @@ fn gather_order(group: vec3<u32>, lid: u32, source: u32, ground: u32, target_slo
         var a = Spectrum(0.0);
         var b_vertical = Spectrum(0.0);
         var b_sunward = Spectrum(0.0);
+        var q_zz = Spectrum(0.0);
+        var q_xx = Spectrum(0.0);
+        var q_xz = Spectrum(0.0);
         for (var n = 0u; n < n_mu * n_phi; n++) {
             a += partial_mean[n];
             b_vertical += partial_vertical[n];
             b_sunward += partial_sunward[n];
+            q_zz += partial_zz[n];
+            q_xx += partial_xx[n];
+            q_xz += partial_xz[n];
         }
         let k = group.y * MULTIPLE_SCATTERING_LUT_WIDTH + group.x;
-        let out = order_slot(layer, target_slot) + 3u * k;
+        let out = order_slot(layer, target_slot) + ORDER_MOMENTS * k;
         scattering_orders[out] = vec4<f32>(log_for_table(a), 0.0);
-        scattering_orders[out + 1u] = vec4<f32>(dipole_ratio(a, b_vertical), 0.0);
-        scattering_orders[out + 2u] = vec4<f32>(dipole_ratio(a, b_sunward), 0.0);
-        let sum = layer * ORDERS_STRIDE + PSI_SUM + 3u * k;
+        scattering_orders[out + 1u] = vec4<f32>(moment_ratio(a, b_vertical, 1u), 0.0);
+        scattering_orders[out + 2u] = vec4<f32>(moment_ratio(a, b_sunward, 2u), 0.0);
+        scattering_orders[out + 3u] = vec4<f32>(moment_ratio(a, q_zz, 3u), 0.0);
+        scattering_orders[out + 4u] = vec4<f32>(moment_ratio(a, q_xx, 4u), 0.0);
+        scattering_orders[out + 5u] = vec4<f32>(moment_ratio(a, q_xz, 5u), 0.0);
+        let sum = layer * ORDERS_STRIDE + PSI_SUM + ORDER_MOMENTS * k;
         let read = order_texel(layer, source, k);
-        for (var c = 0u; c < 3u; c++) {
+        for (var c = 0u; c < ORDER_MOMENTS; c++) {
             if (first) {
                 scattering_orders[sum + c] = vec4<f32>(0.0);
             } else {
@@ -196,9 +221,11 @@ fn gather_order(group: vec3<u32>, lid: u32, source: u32, ground: u32, target_slo
     }
 }
 
-/// B/A clamped to [−3, 3], 0 where A = 0 (`dipole_ratio`).
-fn dipole_ratio(a: Spectrum, b: Spectrum) -> Spectrum {
-    return select(Spectrum(0.0), clamp(b / max(a, Spectrum(1e-38)), Spectrum(-3.0), Spectrum(3.0)), a > Spectrum(0.0));
+/// Moment `c` (1, 2: the dipole's; 3–5: the quadrupole's) over A, clamped to its bound, 0 where
+/// A = 0 (`moment_ratio`).
+fn moment_ratio(a: Spectrum, b: Spectrum, c: u32) -> Spectrum {
+    let bound = select(QUADRUPOLE_RATIO_BOUND, DIPOLE_RATIO_BOUND, c < 3u);
+    return select(Spectrum(0.0), clamp(b / max(a, Spectrum(1e-38)), Spectrum(-bound), Spectrum(bound)), a > Spectrum(0.0));
 }
 
 var<workgroup> partial_irradiance: array<vec3<f32>, GROUND_IRRADIANCE_DIRECTIONS>;
@@ -284,7 +311,7 @@ var<workgroup> partial_before: array<vec3<f32>, MULTIPLE_SCATTERING_LUT_WIDTH>;
 /// The tail and the tables after K = `orders` orders (only its parity matters: which slots hold
 /// orders K and K + 1): one workgroup per MS LUT row and layer, one invocation per column.
 /// ρ = ΣA_{K+1}/ΣA_K over every texel (each invocation sums its column, then one sums the
-/// columns in a fixed order); Ψ = ΣA + A_{K+1}/(1 − ρ) with its dipole, and E_sky = ΣE +
+/// columns in a fixed order); Ψ = ΣA + A_{K+1}/(1 − ρ) with its dipole and quadrupole, and E_sky = ΣE +
 /// E_K ρ/(1 − ρ) for the ground texels this workgroup's invocations stand for.
 fn finish_orders(group: vec3<u32>, lid: u32, orders: u32) {
     let layer = group.z;
@@ -316,13 +343,13 @@ fn finish_orders(group: vec3<u32>, lid: u32, orders: u32) {
     let tail = Spectrum(1.0) / (Spectrum(1.0) - rho);
     let k = group.y * MULTIPLE_SCATTERING_LUT_WIDTH + lid;
     let g = order_texel(layer, last, k);
-    let sum = layer * ORDERS_STRIDE + PSI_SUM + 3u * k;
+    let sum = layer * ORDERS_STRIDE + PSI_SUM + ORDER_MOMENTS * k;
     let a = scattering_orders[sum].xyz + g[0] * tail;
     let h = MULTIPLE_SCATTERING_LUT_HEIGHT;
     textureStore(multiple_scattering_lut_out, vec2<u32>(lid, group.y), layer, vec4<f32>(log_for_table(a), 1.0));
-    for (var c = 1u; c < 3u; c++) {
+    for (var c = 1u; c < ORDER_MOMENTS; c++) {
         let b = scattering_orders[sum + c].xyz + g[c] * tail;
-        textureStore(multiple_scattering_lut_out, vec2<u32>(lid, group.y + c * h), layer, vec4<f32>(dipole_ratio(a, b), 1.0));
+        textureStore(multiple_scattering_lut_out, vec2<u32>(lid, group.y + c * h), layer, vec4<f32>(moment_ratio(a, b, c), 1.0));
     }
     for (var e = k; e < GROUND_IRRADIANCE_SIZE; e += ORDER_TEXELS) {
         let e_last = scattering_orders[ground_slot(layer, before) + e].xyz;

@@ -46,6 +46,8 @@ struct Constituent {
     phase: PhaseFunction,
     /// xyz: the phase function's mean cosine ḡ (`PhaseFunction::mean_cosine`).
     mean_cosine: vec4<f32>,
+    /// xyz: the λ₂ with which it passes on a quadrupole (`PhaseFunction::quadrupole_transfer`).
+    quadrupole_transfer: vec4<f32>,
 }
 
 /// `atmosphere::Refraction`, with the refractive radii ρ = n r of the ground and the top of
@@ -102,7 +104,8 @@ struct LimbDarkening {
 
 /// `scattering::LightSource`: `direction` xyz toward the sun, w = angular radius (rad);
 /// `irradiance` xyz, w = cos(angular radius); `disc_radiance` xyz = E/Ω, w = 1 for a sun at a
-/// finite `position` (xyz, frame-relative, m), 0 for a parallel beam.
+/// finite `position` (xyz, frame-relative, m), 0 for a parallel beam; `position` w = the body
+/// whose reflected light it is (`LightSource::emitter`), MAX_BODIES for a sun.
 struct Light {
     direction: vec4<f32>,
     irradiance: vec4<f32>,
