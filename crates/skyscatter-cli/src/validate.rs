@@ -100,7 +100,15 @@ pub fn run(a: ValidateArgs) -> Result<(), Error> {
     }
     print!("{text}");
     if let Some(report) = &a.report {
-        write_report(report, &rows, &results, &text)?;
+        // The command that wrote it, with the flags that change what it holds.
+        let mut command = format!("skyscatter validate --report {}", report.display());
+        if a.gpu {
+            command.push_str(" --gpu");
+        }
+        if let Some(n) = a.subset {
+            command.push_str(&format!(" --subset {n}"));
+        }
+        write_report(report, &command, &rows, &results, &text)?;
         eprintln!("wrote {}", report.display());
     }
     let failed = results.iter().any(|r| {
@@ -213,14 +221,14 @@ fn summary(rows: &[Row], results: &[ModeResult], direct_max: f64, direct_rows: u
 }
 
 /// Markdown report plus SVG plots in the report's folder.
-fn write_report(path: &Path, rows: &[Row], results: &[ModeResult], summary: &str) -> Result<(), Error> {
+fn write_report(path: &Path, command: &str, rows: &[Row], results: &[ModeResult], summary: &str) -> Result<(), Error> {
     let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     std::fs::create_dir_all(dir).map_err(|e| Error::Io { path: dir.display().to_string(), source: e })?;
     // Plots of a GPU run get their own names, so both reports can sit in one folder.
     let prefix = if results.iter().any(|r| r.device == "GPU") { "gpu-" } else { "" };
     let mut md = String::new();
     let _ = writeln!(md, "# Validation against CDISORT{}\n", if prefix.is_empty() { "" } else { ", on the GPU" });
-    let _ = writeln!(md, "Written by `skyscatter validate --report {}`. The reference is the CDISORT (DISORT 4) solution in `crates/skyscatter/data/disort/`: pseudo-spherical, 32 streams, 200 layers, for the `earth-reference` atmosphere (Rayleigh, HG g = 0.8 aerosol, ozone), ground albedo 0 (set A) or 0.3 (set B), unit solar irradiance, diffuse radiance only.\n", path.display());
+    let _ = writeln!(md, "Written by `{command}`. The reference is the CDISORT (DISORT 4) solution in `crates/skyscatter/data/disort/`: pseudo-spherical, 32 streams, 200 layers, for the `earth-reference` atmosphere (Rayleigh, HG g = 0.8 aerosol, ozone), ground albedo 0 (set A) or 0.3 (set B), unit solar irradiance, diffuse radiance only.\n");
     let _ = writeln!(md, "## Summary\n\n{summary}");
     let _ = writeln!(md, "{}", EXPLANATION);
     let _ = writeln!(md, "## Principal plane\n\nRadiance against view angle in the principal plane (left: toward the sun's azimuth, Δφ = 0; right: away, Δφ = 180°). Lines: CDISORT; markers: skyscatter modes.\n");
