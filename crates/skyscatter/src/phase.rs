@@ -177,43 +177,35 @@ mod tests {
         assert!((cornette_shanks_phase(0.0, 0.3) - rayleigh_phase(0.3)).abs() < 1e-15);
     }
 
-    #[test]
-    fn mean_cosine_is_the_first_moment() {
-        // Simpson with 200 000 panels as above: 1e-7 of round-off and truncation.
+    /// `moment(phase)` against 2π ∫ P_l(μ) p(μ) dμ by Simpson with 200 000 panels (1e-7 of
+    /// round-off and truncation), for every kind of phase function.
+    fn check_legendre_moment(name: &str, legendre: impl Fn(f64) -> f64, moment: impl Fn(&PhaseFunction) -> Spectrum) {
         for phase in [
             PhaseFunction::Isotropic,
             PhaseFunction::Rayleigh,
             PhaseFunction::HenyeyGreenstein { g: Spectrum::new(-0.4, 0.3, 0.8) },
             PhaseFunction::CornetteShanks { g: Spectrum::new(-0.4, 0.3, 0.8) },
         ] {
-            let g = phase.mean_cosine();
+            let expected = moment(&phase);
             for c in 0..3 {
-                let moment = 2.0 * PI * simpson(|mu| mu * phase.evaluate(mu)[c], 200_000);
-                assert!((moment - g[c]).abs() < 1e-7, "{phase:?} channel {c}: ∫Pν dω = {moment}, mean_cosine {}", g[c]);
+                let integral = 2.0 * PI * simpson(|mu| legendre(mu) * phase.evaluate(mu)[c], 200_000);
+                assert!(
+                    (integral - expected[c]).abs() < 1e-7,
+                    "{phase:?} channel {c}: ∫P_l p dω = {integral}, {name} {}",
+                    expected[c]
+                );
             }
         }
     }
 
     #[test]
+    fn mean_cosine_is_the_first_moment() {
+        check_legendre_moment("mean_cosine", |mu| mu, PhaseFunction::mean_cosine);
+    }
+
+    #[test]
     fn second_moment_is_the_legendre_moment() {
-        // As `mean_cosine_is_the_first_moment`: 1e-7 of round-off and truncation.
-        for phase in [
-            PhaseFunction::Isotropic,
-            PhaseFunction::Rayleigh,
-            PhaseFunction::HenyeyGreenstein { g: Spectrum::new(-0.4, 0.3, 0.8) },
-            PhaseFunction::CornetteShanks { g: Spectrum::new(-0.4, 0.3, 0.8) },
-        ] {
-            let l2 = phase.second_moment();
-            for c in 0..3 {
-                let p2 = |mu: f64| 0.5 * (3.0 * mu * mu - 1.0);
-                let moment = 2.0 * PI * simpson(|mu| p2(mu) * phase.evaluate(mu)[c], 200_000);
-                assert!(
-                    (moment - l2[c]).abs() < 1e-7,
-                    "{phase:?} channel {c}: ∫P₂p dω = {moment}, second_moment {}",
-                    l2[c]
-                );
-            }
-        }
+        check_legendre_moment("second_moment", |mu| 0.5 * (3.0 * mu * mu - 1.0), PhaseFunction::second_moment);
     }
 
     #[test]
