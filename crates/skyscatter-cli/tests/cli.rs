@@ -317,7 +317,18 @@ fn light_prints_the_schema_on_every_preset() {
                 assert!((y - 1.0).abs() < 1e-9, "{name}: colour {c:?} has Y {y}");
             }
         }
-        assert_eq!(v["sun"]["name"], lights[0]["name"], "{name}: one sun, so it is the brightest");
+        // `sun` is the brightest light: the Moon of `earth-moonlit`, whose Sun is 30° down.
+        let key = |l: &serde_json::Value| {
+            l["illuminance_lux"]
+                .as_f64()
+                .unwrap_or_else(|| l["irradiance"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).sum::<f64>())
+        };
+        let brightest = lights.iter().max_by(|a, b| key(a).total_cmp(&key(b))).unwrap();
+        assert_eq!(v["sun"]["name"], brightest["name"], "{name}: `sun` is the brightest light");
+        if name == "earth-moonlit" {
+            let names: Vec<&str> = lights.iter().map(|l| l["name"].as_str().unwrap()).collect();
+            assert_eq!(names, ["sun", "moon"], "{name}: the Moon is a light");
+        }
         let sh = v["sky"]["sh"].as_array().expect("sh");
         assert_eq!(sh.len(), 9, "{name}");
         assert!(sh.iter().all(|row| row.as_array().is_some_and(|r| r.len() == 3)), "{name}");
@@ -328,8 +339,12 @@ fn light_prints_the_schema_on_every_preset() {
             v["sky"]["illuminance_horizontal_lux"].as_f64(),
             v["sun"]["illuminance_lux"].as_f64(),
         ) {
-            let z = v["sun"]["direction"][2].as_f64().unwrap();
-            assert!((global - (sky + sun * z.max(0.0))).abs() <= 1e-9 * global.max(1.0), "{name}");
+            // Every beam on the horizontal, plus the sky.
+            let beams: f64 = lights
+                .iter()
+                .map(|l| l["illuminance_lux"].as_f64().unwrap() * l["direction"][2].as_f64().unwrap().max(0.0))
+                .sum();
+            assert!(sun >= 0.0 && (global - (sky + beams)).abs() <= 1e-9 * global.max(1.0), "{name}");
         }
     }
     // Spectral: photometric units, the sky's Y is its illuminance.

@@ -28,7 +28,8 @@ use std::sync::atomic::AtomicBool;
 /// One light's beam at the probe.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BeamLight {
-    /// `sun` for the first sun, `sun2`, `sun3`… for the others.
+    /// `sun` for the first sun, `sun2`, `sun3`… for the others; a lit body's light by the
+    /// body's name (`lit_bodies`).
     pub name: String,
     /// Toward the light's apparent centre, in the probe's frame.
     pub direction: Direction,
@@ -46,12 +47,13 @@ pub struct SkyLight {
     pub irradiance_horizontal: Spectrum,
 }
 
-/// The name of light `i` in `light`'s output.
-pub fn light_name(i: usize) -> String {
-    if i == 0 {
-        "sun".to_string()
-    } else {
-        format!("sun{}", i + 1)
+/// The name of light `i` of `ctx` in `light`'s output: the suns come first (`sun`, `sun2`…),
+/// then the lit bodies, by their body's name.
+pub fn light_name(ctx: &Context, i: usize) -> String {
+    match ctx.lights[i].emitter {
+        Some(body) => ctx.scene.bodies[body].name.clone(),
+        None if i == 0 => "sun".to_string(),
+        None => format!("sun{}", i + 1),
     }
 }
 
@@ -62,7 +64,7 @@ pub fn beam_lights(ctx: &Context, position: Position) -> Vec<BeamLight> {
         .iter()
         .enumerate()
         .map(|(i, light)| BeamLight {
-            name: light_name(i),
+            name: light_name(ctx, i),
             direction: apparent_direction(ctx, light, x),
             irradiance: light.irradiance * ctx.light_at(light, x),
         })

@@ -14,7 +14,9 @@
 //! with α the phase angle (sun–body–viewer) and the sunlight at the body filtered through every
 //! other body on its way (a Moon in Earth's shadow lights little). The light leaves from the
 //! body's centre (`LightSource::position`), is not blocked by its own body
-//! (`LightSource::emitter`) and has no disc: the body is drawn as a surface.
+//! (`LightSource::emitter`) and has no disc: the body is drawn as a surface. Its irradiance is
+//! its value at the observer, used unchanged elsewhere as a nearby sun's is: across the Earth's
+//! air the Moon's distance changes by 1.7 % at most (3.4 % in irradiance).
 
 use crate::bodies::filter_light_through_atmospheres;
 use crate::reflectance::{lunar_disc_brightness, Reflectance};
