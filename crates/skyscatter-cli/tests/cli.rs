@@ -334,17 +334,15 @@ fn light_prints_the_schema_on_every_preset() {
         assert!(sh.iter().all(|row| row.as_array().is_some_and(|r| r.len() == 3)), "{name}");
         let expected_frame = if name == "lunar-eclipse" || name == "full-moon" { "scene" } else { "enu" };
         assert_eq!(v["frame"], expected_frame, "{name}");
-        if let (Some(global), Some(sky), Some(sun)) = (
-            v["global_horizontal_illuminance_lux"].as_f64(),
-            v["sky"]["illuminance_horizontal_lux"].as_f64(),
-            v["sun"]["illuminance_lux"].as_f64(),
-        ) {
+        if let (Some(global), Some(sky)) =
+            (v["global_horizontal_illuminance_lux"].as_f64(), v["sky"]["illuminance_horizontal_lux"].as_f64())
+        {
             // Every beam on the horizontal, plus the sky.
             let beams: f64 = lights
                 .iter()
                 .map(|l| l["illuminance_lux"].as_f64().unwrap() * l["direction"][2].as_f64().unwrap().max(0.0))
                 .sum();
-            assert!(sun >= 0.0 && (global - (sky + beams)).abs() <= 1e-9 * global.max(1.0), "{name}");
+            assert!((global - (sky + beams)).abs() <= 1e-9 * global.max(1.0), "{name}");
         }
     }
     // Spectral: photometric units, the sky's Y is its illuminance.

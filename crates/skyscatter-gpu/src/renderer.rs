@@ -24,7 +24,7 @@ use crate::bindings::{Resource, LUT_FORMAT, SKY_VIEW_LUT_FORMAT};
 use crate::constants::*;
 use crate::shaders::Pass;
 use crate::shape::{SceneShape, Sunlight};
-use crate::uniforms::{scene_lights, scene_uniforms, validate_for_gpu, DepthProjection, SceneUniforms};
+use crate::uniforms::{scene_uniforms, validate_for_gpu, DepthProjection, SceneUniforms};
 use glam::DVec3;
 use skyscatter::render::CameraRig;
 use skyscatter::scattering::LightSource;
@@ -624,7 +624,8 @@ impl SkyRenderer {
     /// Prepare a frame of `scene` seen by its own camera, lit by its suns.
     pub fn update(&mut self, scene: &Scene) -> Result<Path, Error> {
         let rig = CameraRig::from_scene(scene);
-        let lights = scene_lights(scene);
+        // The lights `Context` takes too: the suns and the lit bodies.
+        let lights = skyscatter::lit_bodies::scene_lights(scene);
         self.update_with(scene, &rig, &lights)
     }
 

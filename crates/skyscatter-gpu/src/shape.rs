@@ -188,7 +188,7 @@ mod tests {
     fn sunlight(name: &str, sun_elevation_deg: f64) -> Option<Sunlight> {
         let mut scene = presets::scene(name).unwrap();
         scene.suns[0].elevation_deg = sun_elevation_deg;
-        let lights = crate::uniforms::scene_lights(&scene);
+        let lights = skyscatter::lit_bodies::scene_lights(&scene);
         Sunlight::of(&scene, &lights, CameraRig::from_scene(&scene).position)
     }
 

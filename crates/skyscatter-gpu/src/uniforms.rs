@@ -281,12 +281,6 @@ fn atmosphere(a: &skyscatter::atmosphere::Atmosphere) -> Atmosphere {
     out
 }
 
-/// The scene's lights as the CPU integrator sees them, its suns and its lit bodies
-/// (`lit_bodies::scene_lights`, which `Context` uses too, without building its CPU tables).
-pub fn scene_lights(scene: &Scene) -> Vec<LightSource> {
-    skyscatter::lit_bodies::scene_lights(scene)
-}
-
 /// Check what the GPU adds to `Scene::validate`: how many bodies and suns fit its tables.
 pub fn validate_for_gpu(scene: &Scene, lights: &[LightSource]) -> Result<(), Error> {
     scene.validate()?;

@@ -9,10 +9,10 @@ mod common;
 
 use common::harness;
 use glam::DVec3;
+use skyscatter::lit_bodies::scene_lights;
 use skyscatter::units::KM;
 use skyscatter::{presets, Context, Scene};
 use skyscatter_gpu::headless::radiance;
-use skyscatter_gpu::uniforms::scene_lights;
 
 /// GPU and CPU radiance along `rays` of `scene`, lit by the scene's own suns.
 fn both(scene: &Scene, rays: &[(DVec3, DVec3)]) -> Option<(Vec<[f32; 3]>, Vec<DVec3>)> {

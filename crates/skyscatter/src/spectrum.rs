@@ -287,20 +287,11 @@ pub fn spectral_scene(scene: &Scene, wavelengths_nm: [f64; 3]) -> Result<Scene, 
 }
 
 /// A quantity given per channel (at `channels_nm`, in any order) at `wavelength_nm`: linear
-/// between the two nearest channels, held beyond the outermost.
+/// between the two nearest channels, held beyond the outermost (`interpolate`).
 pub fn channel_interpolation(channels_nm: [f64; 3], values: Spectrum, wavelength_nm: f64) -> f64 {
-    let mut points: Vec<(f64, f64)> = (0..3).map(|c| (channels_nm[c], values[c])).collect();
-    points.sort_by(|a, b| a.0.total_cmp(&b.0));
-    if wavelength_nm <= points[0].0 {
-        return points[0].1;
-    }
-    for w in points.windows(2) {
-        let ((l0, v0), (l1, v1)) = (w[0], w[1]);
-        if wavelength_nm <= l1 {
-            return if l1 > l0 { v0 + (v1 - v0) * (wavelength_nm - l0) / (l1 - l0) } else { v1 };
-        }
-    }
-    points[2].1
+    let mut table: [(f64, [f64; 1]); 3] = std::array::from_fn(|c| (channels_nm[c], [values[c]]));
+    table.sort_by(|a, b| a.0.total_cmp(&b.0));
+    interpolate(&table, wavelength_nm)[0]
 }
 
 #[cfg(test)]
