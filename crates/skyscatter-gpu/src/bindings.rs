@@ -16,6 +16,10 @@ pub enum Resource {
     /// Each scattering order's light and ground irradiance while the tables are built
     /// (`scattering_orders.wgsl`).
     ScatteringOrders,
+    /// The sky-view table in the shader's hands: f32 radiance as the build pass writes it, read
+    /// by the pass that encodes it into `SkyViewLut` (`sky_view_encode.wgsl`).
+    SkyViewRadiance,
+    SkyViewRadianceOut,
     SkyViewLut,
     SkyViewLutOut,
     AerialInscattering,
@@ -57,7 +61,11 @@ pub const LUT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 /// The sky-view LUT's texel format. It holds radiance seen by the camera, which spans no
 /// decades the way a transmittance does, so half floats (11-bit significands, 5e-4 relative)
 /// keep the GPU within its bound against the CPU; unlike Rgba32Float they are filterable on
-/// every WebGPU device, so each pixel reads the table with one hardware-filtered sample.
+/// every WebGPU device, so each pixel reads the table with one hardware-filtered sample. Their
+/// range is not the sky's, whose radiance runs from 10 (a sunlit aureole) to 10⁻⁸ W m⁻² sr⁻¹
+/// nm⁻¹ (a moonlit night), where half floats keep only subnormals or zero: the table is stored
+/// scaled by a power of two that puts its brightest texel near 2¹² (`sky_view_encode.wgsl`),
+/// the exponent in alpha.
 pub const SKY_VIEW_LUT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 
 pub const ALL_RESOURCES: &[Resource] = &[
@@ -69,6 +77,8 @@ pub const ALL_RESOURCES: &[Resource] = &[
     Resource::GroundIrradiance,
     Resource::GroundIrradianceOut,
     Resource::ScatteringOrders,
+    Resource::SkyViewRadiance,
+    Resource::SkyViewRadianceOut,
     Resource::SkyViewLut,
     Resource::SkyViewLutOut,
     Resource::AerialInscattering,
@@ -121,6 +131,8 @@ impl Resource {
             Resource::GroundIrradiance => "ground_irradiance",
             Resource::GroundIrradianceOut => "ground_irradiance_out",
             Resource::ScatteringOrders => "scattering_orders",
+            Resource::SkyViewRadiance => "sky_view_radiance",
+            Resource::SkyViewRadianceOut => "sky_view_radiance_out",
             Resource::SkyViewLut => "sky_view_lut",
             Resource::SkyViewLutOut => "sky_view_lut_out",
             Resource::AerialInscattering => "aerial_inscattering",
@@ -164,7 +176,10 @@ impl Resource {
             Resource::GroundIrradianceOut | Resource::ScatteringOrders => {
                 format!("<storage, read_write> {name}: array<vec4<f32>>")
             }
-            Resource::SkyViewLut | Resource::ColorIn => format!(" {name}: texture_2d<f32>"),
+            Resource::SkyViewLut | Resource::SkyViewRadiance | Resource::ColorIn => {
+                format!(" {name}: texture_2d<f32>")
+            }
+            Resource::SkyViewRadianceOut => format!(" {name}: texture_storage_2d<{lut}, write>"),
             Resource::SkyViewLutOut => format!(" {name}: texture_storage_2d<{sky_view}, write>"),
             Resource::AerialInscattering | Resource::AerialTransmittance => format!(" {name}: texture_3d<f32>"),
             Resource::AerialInscatteringOut | Resource::AerialTransmittanceOut => {
@@ -233,7 +248,8 @@ impl Resource {
                 view_dimension: TextureViewDimension::D2,
                 multisampled: false,
             },
-            Resource::ColorIn => texture(TextureViewDimension::D2),
+            Resource::ColorIn | Resource::SkyViewRadiance => texture(TextureViewDimension::D2),
+            Resource::SkyViewRadianceOut => storage_texture(LUT_FORMAT, TextureViewDimension::D2),
             Resource::SkyViewLutOut => storage_texture(SKY_VIEW_LUT_FORMAT, TextureViewDimension::D2),
             Resource::AerialInscattering | Resource::AerialTransmittance => texture(TextureViewDimension::D3),
             Resource::AerialInscatteringOut | Resource::AerialTransmittanceOut => {

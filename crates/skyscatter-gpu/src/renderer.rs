@@ -7,10 +7,11 @@
 //! geometry, from its colour and depth buffers.
 //!
 //! Two paths, chosen as the CPU renderer chooses (`SkyView::applies`):
-//! - the LUT path (Hillaire 2020) where one body, one parallel sun and a camera inside the
-//!   atmosphere allow it: transmittance, ground irradiance, multiple-scattering, sky-view and
-//!   aerial-perspective tables, then one cheap lookup per pixel;
-//! - the ray-march path otherwise (space views, several bodies, eclipses): the tables of every
+//! - the LUT path (Hillaire 2020) wherever the camera is inside body 0's atmosphere and every
+//!   other body is airless and outside it (the Moon): transmittance, ground irradiance,
+//!   multiple-scattering, sky-view and aerial-perspective tables over every light, then one
+//!   cheap lookup per pixel, with the discs and the airless bodies drawn over it;
+//! - the ray-march path otherwise (space views, bodies with their own air): the tables of every
 //!   body's atmosphere, then the full march per pixel.
 //!
 //! The tables that depend only on the bodies (transmittance, the scattering orders, the ground's
@@ -26,6 +27,7 @@ use crate::shaders::Pass;
 use crate::shape::{SceneShape, Sunlight};
 use crate::uniforms::{scene_uniforms, validate_for_gpu, DepthProjection, SceneUniforms};
 use glam::DVec3;
+use skyscatter::lut::SkyViewAzimuth;
 use skyscatter::render::CameraRig;
 use skyscatter::scattering::LightSource;
 use skyscatter::scene::{RenderPath, Scene};
@@ -51,15 +53,24 @@ impl Path {
     }
 }
 
-/// Whether the LUT path can draw the scene from `camera` (mirrors `SkyView::applies`).
+/// Whether the LUT path can draw the scene from `camera` (mirrors `SkyView::applies`; `validate_for_gpu`
+/// refuses the reference mode).
 pub fn lut_path_applies(scene: &Scene, lights: &[LightSource], camera: DVec3) -> bool {
-    scene.bodies.len() == 1
-        && lights.len() == 1
-        && lights[0].position.is_none()
-        && scene.bodies[0]
-            .atmosphere
-            .as_ref()
-            .is_some_and(|a| (camera - scene.bodies[0].centre_m).length() < a.top_radius)
+    let Some((planet, others)) = scene.bodies.split_first() else { return false };
+    let Some(atmosphere) = planet.atmosphere.as_ref() else { return false };
+    !lights.is_empty()
+        && (camera - planet.centre_m).length() < atmosphere.top_radius
+        && others.iter().all(|b| {
+            b.atmosphere.is_none() && (b.centre_m - planet.centre_m).length() > atmosphere.top_radius + b.radius_m
+        })
+}
+
+/// The sky-view table's width in texels for a frame: the full-azimuth width where the frame's
+/// table covers φ ∈ (−π, π] (`SkyViewFrame::light_side.w`).
+fn sky_view_width(frame: &Frame) -> u32 {
+    let azimuth =
+        if frame.uniforms.sky_view.light_side[3] != 0.0 { SkyViewAzimuth::Full } else { SkyViewAzimuth::Half };
+    azimuth.width(SKY_VIEW_LUT_WIDTH) as u32
 }
 
 /// The path `scene.render.path` asks for, with the CPU renderer's error when the sky view is
@@ -73,7 +84,7 @@ pub fn choose_path(scene: &Scene, lights: &[LightSource], camera: DVec3) -> Resu
         RenderPath::SkyView => Err(Error::invalid(
             "render.path",
             "sky-view",
-            "march or auto for this scene: the sky-view LUT needs one body, one parallel sun and the camera inside the atmosphere",
+            "march or auto for this scene: the sky-view LUT needs the camera inside body 0's atmosphere, a light, and every other body airless and outside that atmosphere",
         )),
     }
 }
@@ -320,6 +331,8 @@ pub struct SkyRenderer {
     /// The scattering orders' working storage (`scattering_orders.wgsl`).
     scattering_orders: wgpu::Buffer,
     sky_view: Table,
+    /// The sky-view table in f32 before `Pass::SkyViewEncode` scales it into `sky_view`.
+    sky_view_radiance: Table,
     linear_sampler: wgpu::Sampler,
     aerial_inscattering: Table,
     aerial_transmittance: Table,
@@ -410,10 +423,18 @@ impl SkyRenderer {
         let sky_view = table_in(
             device,
             "sky-view LUT",
-            extent(SKY_VIEW_LUT_WIDTH, SKY_VIEW_LUT_HEIGHT, 1),
+            // At the full-azimuth width; a half table fills the left half (`sky_view.wgsl`).
+            extent(SkyViewAzimuth::Full.width(SKY_VIEW_LUT_WIDTH), SKY_VIEW_LUT_HEIGHT, 1),
             d2,
             wgpu::TextureViewDimension::D2,
             SKY_VIEW_LUT_FORMAT,
+        );
+        let sky_view_radiance = table(
+            device,
+            "sky-view radiance",
+            extent(SkyViewAzimuth::Full.width(SKY_VIEW_LUT_WIDTH), SKY_VIEW_LUT_HEIGHT, 1),
+            d2,
+            wgpu::TextureViewDimension::D2,
         );
         let linear_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("linear, clamp to edge"),
@@ -470,6 +491,7 @@ impl SkyRenderer {
             ground_irradiance,
             scattering_orders,
             sky_view,
+            sky_view_radiance,
             linear_sampler,
             aerial_inscattering,
             aerial_transmittance,
@@ -483,7 +505,9 @@ impl SkyRenderer {
             atmosphere_tables_built: std::sync::Mutex::new(None),
             environment: None,
         };
-        for pass in Pass::TABLE_PASSES.into_iter().chain([Pass::SkyViewLut, Pass::AerialPerspectiveLut]) {
+        for pass in
+            Pass::TABLE_PASSES.into_iter().chain([Pass::SkyViewLut, Pass::SkyViewEncode, Pass::AerialPerspectiveLut])
+        {
             let group = renderer.bind_group(pass, &[]);
             renderer.table_groups.insert(pass, group);
         }
@@ -499,6 +523,7 @@ impl SkyRenderer {
             Pass::ApplyAerialPerspective => SceneShape::GENERAL,
             Pass::EnvironmentDownsample | Pass::EnvironmentPrefilter | Pass::EnvironmentSh => SceneShape::GENERAL,
             Pass::SkyViewLut | Pass::RadianceRays | Pass::EnvironmentSkyMarch => shape.any_camera(),
+            Pass::SkyViewEncode => SceneShape::GENERAL,
             _ => shape,
         }
     }
@@ -537,7 +562,7 @@ impl SkyRenderer {
         match pass {
             Pass::SkyViewLut => {
                 let split = frame.uniforms.sky_view_exact_from_column;
-                let rest = SKY_VIEW_LUT_WIDTH as u32 - split;
+                let rest = sky_view_width(frame) - split;
                 [(shape.sunlit(), split), (shape, rest)]
                     .into_iter()
                     .filter(|&(_, columns)| columns > 0)
@@ -577,6 +602,9 @@ impl SkyRenderer {
             Resource::GroundIrradiance | Resource::GroundIrradianceOut => self.ground_irradiance.as_entire_binding(),
             Resource::ScatteringOrders => self.scattering_orders.as_entire_binding(),
             Resource::SkyViewLut | Resource::SkyViewLutOut => wgpu::BindingResource::TextureView(&self.sky_view.view),
+            Resource::SkyViewRadiance | Resource::SkyViewRadianceOut => {
+                wgpu::BindingResource::TextureView(&self.sky_view_radiance.view)
+            }
             Resource::AerialInscattering | Resource::AerialInscatteringOut => {
                 wgpu::BindingResource::TextureView(&self.aerial_inscattering.view)
             }
@@ -792,7 +820,9 @@ impl SkyRenderer {
     pub fn passes(&self) -> Vec<Pass> {
         let mut passes = Pass::atmosphere_tables(self.frame().scattering_orders);
         match self.path() {
-            Some(Path::Lut) => passes.extend([Pass::SkyViewLut, Pass::AerialPerspectiveLut, Pass::RenderSkyView]),
+            Some(Path::Lut) => {
+                passes.extend([Pass::SkyViewLut, Pass::SkyViewEncode, Pass::AerialPerspectiveLut, Pass::RenderSkyView])
+            }
             _ => passes.push(Pass::RenderMarch),
         }
         passes
@@ -815,7 +845,8 @@ impl SkyRenderer {
             Pass::FinishScatteringOrdersEven | Pass::FinishScatteringOrdersOdd => {
                 (1, MULTIPLE_SCATTERING_LUT_HEIGHT as u32, bodies)
             }
-            Pass::SkyViewLut => ((SKY_VIEW_LUT_WIDTH as u32).div_ceil(g), (SKY_VIEW_LUT_HEIGHT as u32).div_ceil(g), 1),
+            Pass::SkyViewLut => (sky_view_width(frame).div_ceil(g), (SKY_VIEW_LUT_HEIGHT as u32).div_ceil(g), 1),
+            Pass::SkyViewEncode => (1, 1, 1),
             Pass::AerialPerspectiveLut => (AERIAL_PERSPECTIVE_SIZE.div_ceil(g), AERIAL_PERSPECTIVE_SIZE.div_ceil(g), 1),
             Pass::RenderSkyView | Pass::RenderMarch => (w.div_ceil(g), h.div_ceil(g), 1),
             Pass::RadianceRays => (frame.uniforms.ray_count.div_ceil(WORKGROUP_SIZE_1D), 1, 1),
@@ -914,10 +945,12 @@ impl SkyRenderer {
             // Recorded below whatever the key says (the caller asked): the key is now theirs.
             self.atmosphere_tables_stale();
         }
-        for pass in self.passes().into_iter().filter(|p| !p.draws_picture()) {
-            // The swap runs for every frame with a sky-view LUT, so that it is marked current.
-            let stale_sky_view = pass == Pass::SkyViewLut && !self.sky_view_current.swap(true, Relaxed);
-            if all || stale_sky_view {
+        let passes = self.passes();
+        // The swap runs for every frame with a sky-view LUT, so that it is marked current.
+        let stale_sky_view = passes.contains(&Pass::SkyViewLut) && !self.sky_view_current.swap(true, Relaxed);
+        for pass in passes.into_iter().filter(|p| !p.draws_picture()) {
+            let sky_view = matches!(pass, Pass::SkyViewLut | Pass::SkyViewEncode);
+            if all || (sky_view && stale_sky_view) {
                 let dispatches = self.dispatches(pass, self.frame());
                 self.dispatch_shapes(encoder, pass, &self.table_groups[&pass], &dispatches, None);
             }

@@ -57,7 +57,8 @@ pub const MODULES: &[Module] = &[
     module!("reflectance", [], []),
     module!("scattering", ["bodies", "multiple_scattering", "ground_irradiance_table", "reflectance"], [Scene]),
     module!("camera", [], [Scene]),
-    module!("sky_view", ["lut", "transmittance_table", "refraction"], [Scene, SkyViewLut, LinearSampler]),
+    // `scattering` for the airless bodies a sky ray meets in space (their surface radiance).
+    module!("sky_view", ["lut", "transmittance_table", "refraction", "scattering"], [Scene, SkyViewLut, LinearSampler]),
     module!("tone_map", [], []),
     module!("full_screen", [], []),
     module!("spherical_harmonics", [], []),
@@ -66,6 +67,7 @@ pub const MODULES: &[Module] = &[
     module!("transmittance_lut", ["transmittance", "lut"], [Scene]),
     module!("scattering_orders", ["multiple_scattering"], [Scene, ScatteringOrders]),
     module!("sky_view_lut", ["scattering", "lut"], [Scene]),
+    module!("sky_view_encode", ["lut"], [Scene, SkyViewRadiance]),
     module!("aerial_perspective_lut", ["scattering", "camera"], [Scene]),
     module!("render_sky_view", ["sky_view", "camera"], [Scene]),
     module!("render_march", ["scattering", "camera"], [Scene]),
@@ -149,6 +151,8 @@ pub enum Pass {
     FinishScatteringOrdersEven,
     FinishScatteringOrdersOdd,
     SkyViewLut,
+    /// The sky-view table into its filterable half floats, scaled by its peak.
+    SkyViewEncode,
     AerialPerspectiveLut,
     RenderSkyView,
     RenderMarch,
@@ -205,7 +209,7 @@ impl Pass {
         Pass::EnvironmentSh,
     ];
 
-    pub const ALL: [Pass; 20] = [
+    pub const ALL: [Pass; 21] = [
         Pass::TransmittanceLut,
         Pass::FirstScatteringOrder,
         Pass::FirstGroundOrder,
@@ -216,6 +220,7 @@ impl Pass {
         Pass::FinishScatteringOrdersEven,
         Pass::FinishScatteringOrdersOdd,
         Pass::SkyViewLut,
+        Pass::SkyViewEncode,
         Pass::AerialPerspectiveLut,
         Pass::RenderSkyView,
         Pass::RenderMarch,
@@ -240,6 +245,7 @@ impl Pass {
             | Pass::FinishScatteringOrdersEven
             | Pass::FinishScatteringOrdersOdd => "scattering_orders",
             Pass::SkyViewLut => "sky_view_lut",
+            Pass::SkyViewEncode => "sky_view_encode",
             Pass::AerialPerspectiveLut => "aerial_perspective_lut",
             Pass::RenderSkyView => "render_sky_view",
             Pass::RenderMarch => "render_march",
@@ -265,6 +271,7 @@ impl Pass {
             Pass::FinishScatteringOrdersEven => "finish_even_orders",
             Pass::FinishScatteringOrdersOdd => "finish_odd_orders",
             Pass::SkyViewLut => "build_sky_view_lut",
+            Pass::SkyViewEncode => "encode_sky_view_lut",
             Pass::AerialPerspectiveLut => "build_aerial_perspective_lut",
             Pass::RenderSkyView => "render_sky_view",
             Pass::RenderMarch => "render_march",
@@ -298,7 +305,8 @@ impl Pass {
             | Pass::FinishScatteringOrdersOdd => {
                 &[Resource::MultipleScatteringLutOut, Resource::GroundIrradianceOut, Resource::ScatteringOrders]
             }
-            Pass::SkyViewLut => &[Resource::SkyViewLutOut],
+            Pass::SkyViewLut => &[Resource::SkyViewRadianceOut],
+            Pass::SkyViewEncode => &[Resource::SkyViewLutOut],
             Pass::AerialPerspectiveLut => &[Resource::AerialInscatteringOut, Resource::AerialTransmittanceOut],
             Pass::RenderSkyView | Pass::RenderMarch => &[Resource::Output],
             Pass::RadianceRays => &[Resource::RadianceOut],
@@ -333,6 +341,7 @@ impl Pass {
             Pass::FinishScatteringOrdersEven => "scattering orders: sum, tail and tables (even count)",
             Pass::FinishScatteringOrdersOdd => "scattering orders: sum, tail and tables (odd count)",
             Pass::SkyViewLut => "sky-view LUT",
+            Pass::SkyViewEncode => "sky-view LUT: half floats",
             Pass::AerialPerspectiveLut => "aerial-perspective froxels",
             Pass::RenderSkyView => "render from sky view",
             Pass::RenderMarch => "render by ray march",

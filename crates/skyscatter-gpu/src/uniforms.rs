@@ -9,9 +9,10 @@ use crate::constants::*;
 use bytemuck::{Pod, Zeroable};
 use glam::DVec3;
 use skyscatter::density::DensityProfile as CoreDensity;
+use skyscatter::lut::SkyViewAzimuth;
 use skyscatter::phase::PhaseFunction as CorePhase;
 use skyscatter::reflectance::Reflectance;
-use skyscatter::render::CameraRig;
+use skyscatter::render::{CameraRig, SkyView};
 use skyscatter::scattering::LightSource;
 use skyscatter::scene::{MultipleScatteringMode, Scene};
 use skyscatter::Error;
@@ -144,10 +145,14 @@ pub struct Camera {
 pub struct SkyViewFrame {
     /// xyz: local zenith at the camera; w: the camera's distance r to the centre (m).
     pub up: [f32; 4],
-    pub sun_horizontal: [f32; 4],
-    pub sun_side: [f32; 4],
-    /// Light 0's disc as the camera sees it.
-    pub disc: ApparentDisc,
+    /// xyz: toward the reference light (`render::sky_view_reference_light`), horizontal: φ = 0.
+    pub light_horizontal: [f32; 4],
+    /// xyz: up × `light_horizontal` (φ = +90°); w: 1 for a full-azimuth table
+    /// (`lut::SkyViewAzimuth::Full`), 0 for a half one.
+    pub light_side: [f32; 4],
+    /// Each light's disc as the camera sees it (all zero for a lit body's light or with the
+    /// discs off: its reach is 0, so no direction tests it).
+    pub discs: [ApparentDisc; MAX_LIGHTS],
 }
 
 /// `skyscatter::refraction::ApparentDisc` (its limb darkening is the light's own).
@@ -359,37 +364,40 @@ pub fn scene_uniforms(
         slot.position = v4(l.position.map_or(DVec3::ZERO, |p| p - origin), emitter);
         slot.limb_darkening = LimbDarkening { coefficients: l.limb_darkening.coefficients.map(|a| v4(a, 0.0)) };
     }
-    // The sky-view frame of body 0 and light 0, as `SkyView::build` makes it.
-    if let (Some(b), Some(l)) = (scene.bodies.first(), lights.first()) {
+    // The sky-view frame of body 0, as `SkyView::build` makes it.
+    if let (Some(b), false) = (scene.bodies.first(), lights.is_empty()) {
         let rel = origin - b.centre_m;
         let r = rel.length();
         if r > 0.0 {
             let up = rel / r;
-            let mut sun_horizontal = l.direction - up * l.direction.dot(up);
-            if sun_horizontal.length_squared() < 1e-18 {
-                sun_horizontal = skyscatter::geometry::orthonormal_basis(up).0;
-            }
-            let sun_horizontal = sun_horizontal.normalize();
-            let sun_side = up.cross(sun_horizontal);
+            let bottom_radius = b.atmosphere.as_ref().map_or(b.radius_m, |a| a.bottom_radius);
+            let reference =
+                &lights[skyscatter::render::sky_view_reference_light(b.centre_m, bottom_radius, lights, origin)];
+            let (light_horizontal, light_side) =
+                skyscatter::render::horizontal_frame(up, reference.direction_from(origin));
+            let full = SkyView::azimuth_of(scene.bodies.len(), lights.len()) == SkyViewAzimuth::Full;
+            u.sky_view.up = v4(up, r as f32);
+            u.sky_view.light_horizontal = v4(light_horizontal, 0.0);
+            u.sky_view.light_side = v4(light_side, if full { 1.0 } else { 0.0 });
             let table = b.atmosphere.as_ref().and_then(|a| a.refraction_table());
-            let disc = skyscatter::refraction::ApparentDisc::seen_from(
-                table,
-                rel,
-                l.direction,
-                l.angular_radius,
-                l.disc_radiance(),
-                &l.limb_darkening,
-            );
-            u.sky_view = SkyViewFrame {
-                up: v4(up, r as f32),
-                sun_horizontal: v4(sun_horizontal, 0.0),
-                sun_side: v4(sun_side, 0.0),
-                disc: ApparentDisc {
+            for (slot, l) in u.sky_view.discs.iter_mut().zip(lights) {
+                if l.emitter.is_some() || !scene.render.sun_disc {
+                    continue;
+                }
+                let disc = skyscatter::refraction::ApparentDisc::seen_from(
+                    table,
+                    rel,
+                    l.direction_from(origin),
+                    l.angular_radius,
+                    l.disc_radiance(),
+                    &l.limb_darkening,
+                );
+                *slot = ApparentDisc {
                     centre: v4(disc.centre, disc.sin_angular_radius as f32),
                     vertical: v4(disc.vertical, disc.stretch as f32),
                     centre_radiance: v4(disc.centre_radiance, (2.0 * (0.5 * disc.reach()).sin()).powi(2) as f32),
-                },
-            };
+                };
+            }
         }
     }
     u
@@ -454,7 +462,7 @@ pub fn host_layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> 
         host_layout!(Light: direction, irradiance, disc_radiance, position, limb_darkening),
         host_layout!(Camera: forward, right, up, width, height, pad0, pad1),
         host_layout!(ApparentDisc: centre, vertical, centre_radiance),
-        host_layout!(SkyViewFrame: up, sun_horizontal, sun_side, disc),
+        host_layout!(SkyViewFrame: up, light_horizontal, light_side, discs),
         host_layout!(DepthProjection: near, far, reversed, aerial_perspective_distance),
         host_layout!(ToneMap: white_point, exposure),
         host_layout!(

@@ -60,6 +60,18 @@ fn earth_sunset() {
     check("earth-sunset", &s, Path::Lut);
 }
 
+/// Deep twilight, the sun 9° below the horizon: the sky is 10⁻⁵ of the day's, below what half
+/// floats hold at full precision, which the sky-view table's scaling by its own peak restores
+/// (`sky_view_encode.wgsl`). 12 stops up, so the PSNR sees the sky.
+#[test]
+fn earth_deep_twilight() {
+    let mut s = scene("earth", 160, 90);
+    s.suns[0].elevation_deg = -9.0;
+    s.camera.view_elevation_deg = 10.0;
+    s.camera.exposure_ev = 12.0;
+    check("earth-deep-twilight", &s, Path::Lut);
+}
+
 /// The sunlit pipelines (shape.rs) leave out only code the frame never runs, so they draw what
 /// the general ones draw. A sun 3° up gives both kinds in one frame: the sky-view columns toward
 /// the sun are sunlit, the ones away from it reach the Earth's shadow low over the anti-solar
@@ -132,14 +144,44 @@ fn lunar_eclipse() {
 }
 
 /// A moonlit night: the Moon is the scene's second light (`lit_bodies`), its light not blocked
-/// by the Moon itself, and the Moon's disc drawn as its surface.
+/// by the Moon itself. The LUT path takes it (the full-azimuth sky-view table over both lights),
+/// and the march still can; both against the CPU's march.
 #[test]
 fn earth_moonlit() {
     let mut s = scene("earth-moonlit", 160, 90);
     // Half the sky round, the Moon out of the frame: its disc, 10⁵ times the sky's radiance,
     // would leave only itself among the bright pixels of the mean relative error.
     s.camera.view_azimuth_deg = 351.0;
-    check("earth-moonlit", &s, Path::RayMarch);
+    check("earth-moonlit", &s, Path::Lut);
+    s.render.path = RenderPath::March;
+    check("earth-moonlit-march", &s, Path::RayMarch);
+}
+
+/// The Moon drawn over the sky-view table: its surface, lit by the sun through the shader's
+/// `surface_radiance`, where a sky ray meets it in space. A 4° field puts the Moon's 0.52°
+/// across 21 pixels; the bright pixels are then the Moon's (its rim's few pixels, where f32 and
+/// f64 may disagree on a hit, are within the 1 % mean).
+#[test]
+fn earth_moonlit_toward_the_moon() {
+    let mut s = scene("earth-moonlit", 160, 90);
+    s.camera.fov_deg = Some(4.0);
+    s.camera.view_elevation_deg = 40.0;
+    s.camera.view_azimuth_deg = 171.0;
+    check("earth-moonlit-moon", &s, Path::Lut);
+}
+
+/// Two suns at different azimuths (a binary star's sunset): the full-azimuth table, each sun's
+/// light, aureole and twilight in it.
+#[test]
+fn two_suns() {
+    let mut s = scene("earth", 128, 64);
+    s.camera.model = CameraModel::Equirect;
+    s.suns[0].elevation_deg = 3.0;
+    let mut second = s.suns[0].clone();
+    (second.elevation_deg, second.azimuth_deg) = (8.0, 250.0);
+    second.irradiance = glam::DVec3::new(1.2, 0.9, 0.5);
+    s.suns.push(second);
+    check("two-suns", &s, Path::Lut);
 }
 
 /// The ray-march path on a scene the LUT path would take: the two GPU paths agree with the same

@@ -119,15 +119,40 @@ pub fn r_mu_s_from_multiple_scattering_uv(
     (bottom_radius + x_r * (top_radius - bottom_radius), 2.0 * x_mu_s - 1.0)
 }
 
+/// The azimuths a sky-view table covers, measured from its reference light.
+///
+/// With one light and one body the sky is mirror-symmetric about the light's vertical plane, so
+/// Hillaire's table keeps φ ∈ [0, π] (`Half`). A second light or another body (the Moon, its
+/// shadow) breaks the symmetry: `Full` keeps φ ∈ (−π, π], the reference light at the middle
+/// column, in a table twice as wide, so each side has the half table's resolution.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SkyViewAzimuth {
+    Half,
+    Full,
+}
+
+impl SkyViewAzimuth {
+    /// The table's width in texels for a half table `half_width` wide.
+    pub fn width(self, half_width: usize) -> usize {
+        match self {
+            SkyViewAzimuth::Half => half_width,
+            SkyViewAzimuth::Full => 2 * half_width,
+        }
+    }
+}
+
 /// Hillaire 2020 sky-view LUT for a camera at radius `r` inside the atmosphere: view zenith
-/// cosine `mu` and cosine of the azimuth from the sun `cos_phi` → (u, v). The latitude is
+/// cosine `mu` and the azimuth from the reference light (cos φ, sin φ) → (u, v). The latitude is
 /// non-linear (square-root crowding toward the horizon, which sits exactly at v = ½) and the
-/// azimuth crowds toward the sun (u = 0). `size` is the table's (width, height) in texels.
-pub fn sky_view_uv_from_mu_cos_phi(
+/// azimuth crowds toward the light: x = sin(φ/2), from the light (x = 0) to the opposite
+/// azimuth (x = 1); a `Full` table puts −π … π on ½ − x/2 … ½ + x/2. `size` is the table's
+/// (width, height) in texels.
+pub fn sky_view_uv_from_mu_phi(
     bottom_radius: Length,
     r: Length,
     mu: Number,
-    cos_phi: Number,
+    (cos_phi, sin_phi): (Number, Number),
+    azimuth: SkyViewAzimuth,
     size: (usize, usize),
 ) -> (Number, Number) {
     let v_horizon = (r * r - bottom_radius * bottom_radius).max(0.0).sqrt();
@@ -141,18 +166,24 @@ pub fn sky_view_uv_from_mu_cos_phi(
         let c = ((theta - zenith_horizon_angle) / beta.max(1e-12)).clamp(0.0, 1.0).sqrt();
         0.5 + 0.5 * c
     };
-    let x = (0.5 - 0.5 * cos_phi).clamp(0.0, 1.0).sqrt();
+    let half = (0.5 - 0.5 * cos_phi).clamp(0.0, 1.0).sqrt();
+    let x = match azimuth {
+        SkyViewAzimuth::Half => half,
+        SkyViewAzimuth::Full => 0.5 + 0.5 * half.copysign(sin_phi),
+    };
     (texture_coord_from_unit_range(x, size.0), texture_coord_from_unit_range(y, size.1))
 }
 
-/// Inverse of `sky_view_uv_from_mu_cos_phi`.
-pub fn mu_cos_phi_from_sky_view_uv(
+/// Inverse of `sky_view_uv_from_mu_phi`: (u, v) → (μ, cos φ, sin φ); sin φ ≥ 0 in a `Half`
+/// table.
+pub fn mu_phi_from_sky_view_uv(
     bottom_radius: Length,
     r: Length,
     u: Number,
     v: Number,
+    azimuth: SkyViewAzimuth,
     size: (usize, usize),
-) -> (Number, Number) {
+) -> (Number, Number, Number) {
     let x = unit_range_from_texture_coord(u, size.0).clamp(0.0, 1.0);
     let y = unit_range_from_texture_coord(v, size.1).clamp(0.0, 1.0);
     let v_horizon = (r * r - bottom_radius * bottom_radius).max(0.0).sqrt();
@@ -165,7 +196,13 @@ pub fn mu_cos_phi_from_sky_view_uv(
         let c = 2.0 * y - 1.0;
         zenith_horizon_angle + beta * c * c
     };
-    (theta.cos(), 1.0 - 2.0 * x * x)
+    let signed = match azimuth {
+        SkyViewAzimuth::Half => x,
+        SkyViewAzimuth::Full => 2.0 * x - 1.0,
+    };
+    let cos_phi = 1.0 - 2.0 * signed * signed;
+    let sin_phi = (1.0 - cos_phi * cos_phi).max(0.0).sqrt().copysign(signed);
+    (theta.cos(), cos_phi, sin_phi)
 }
 
 /// A 2-D table of per-channel values with bilinear, clamp-to-edge sampling at texture coordinates.
@@ -288,14 +325,30 @@ mod tests {
     #[test]
     fn sky_view_mapping_round_trips_and_puts_horizon_at_half() {
         let r = RB + 2.0;
-        for &(mu, cos_phi) in &[(0.9, 1.0), (0.01, -1.0), (-0.3, 0.2), (-0.999, 0.7)] {
-            let (u, v) = sky_view_uv_from_mu_cos_phi(RB, r, mu, cos_phi, SKY_VIEW);
-            let (mu2, c2) = mu_cos_phi_from_sky_view_uv(RB, r, u, v, SKY_VIEW);
-            assert!((mu - mu2).abs() < 1e-9 && (cos_phi - c2).abs() < 1e-9, "{mu},{cos_phi} → {mu2},{c2}");
+        let full = (SkyViewAzimuth::Full.width(SKY_VIEW_LUT_WIDTH), SKY_VIEW_LUT_HEIGHT);
+        for &(mu, phi_deg) in &[(0.9, 0.0), (0.01, 180.0), (-0.3, 78.5), (-0.999, 45.6), (0.4, -30.0), (0.2, -179.0)] {
+            let phi: f64 = phi_deg * std::f64::consts::PI / 180.0;
+            let (cos_phi, sin_phi) = (phi.cos(), phi.sin());
+            for (azimuth, size) in [(SkyViewAzimuth::Half, SKY_VIEW), (SkyViewAzimuth::Full, full)] {
+                let (u, v) = sky_view_uv_from_mu_phi(RB, r, mu, (cos_phi, sin_phi), azimuth, size);
+                let (mu2, c2, s2) = mu_phi_from_sky_view_uv(RB, r, u, v, azimuth, size);
+                // A half table folds the azimuth onto [0, π].
+                let s_expected = if azimuth == SkyViewAzimuth::Half { sin_phi.abs() } else { sin_phi };
+                assert!(
+                    (mu - mu2).abs() < 1e-9 && (cos_phi - c2).abs() < 1e-9 && (s_expected - s2).abs() < 1e-7,
+                    "{azimuth:?} {mu},{phi_deg}° → {mu2},{c2},{s2}"
+                );
+            }
         }
         let horizon_mu = -((r * r - RB * RB).sqrt() / r);
-        let (_, v) = sky_view_uv_from_mu_cos_phi(RB, r, horizon_mu, 0.0, SKY_VIEW);
+        let (_, v) = sky_view_uv_from_mu_phi(RB, r, horizon_mu, (0.0, 1.0), SkyViewAzimuth::Half, SKY_VIEW);
         assert!((unit_range_from_texture_coord(v, SKY_VIEW_LUT_HEIGHT) - 0.5).abs() < 1e-6);
+        // A full table has the light at its middle, between two texel centres, and the
+        // opposite azimuth on its edge columns' centres.
+        let (u, _) = sky_view_uv_from_mu_phi(RB, r, 0.5, (1.0, 0.0), SkyViewAzimuth::Full, full);
+        assert!((u - 0.5).abs() < 1e-12);
+        let (u, _) = sky_view_uv_from_mu_phi(RB, r, 0.5, (-1.0, 1e-9), SkyViewAzimuth::Full, full);
+        assert!((u - (1.0 - 0.5 / full.0 as f64)).abs() < 1e-9);
     }
 
     #[test]

@@ -3,8 +3,8 @@
 
 use crate::geometry::{ray_sphere_first_hit, ray_sphere_segment};
 use crate::lut::{
-    mu_cos_phi_from_sky_view_uv, ray_intersects_ground, sky_view_uv_from_mu_cos_phi, Table2, SKY_VIEW_LUT_HEIGHT,
-    SKY_VIEW_LUT_WIDTH,
+    mu_phi_from_sky_view_uv, ray_intersects_ground, sky_view_uv_from_mu_phi, SkyViewAzimuth, Table2,
+    SKY_VIEW_LUT_HEIGHT, SKY_VIEW_LUT_WIDTH,
 };
 use crate::refraction::ApparentDisc;
 use crate::scattering::{Context, RaySample};
@@ -87,54 +87,70 @@ impl CameraRig {
     }
 }
 
-/// Hillaire 2020 §5.3 sky-view LUT for one camera and one sun: the radiance over view
-/// directions in the camera's local frame, azimuth measured from the sun. Above the horizon
-/// it is the in-scattering; below, the in-scattering plus the ground's radiance attenuated by
-/// the air in front of it (for a uniform spherical ground, a function of the direction alone).
+/// Hillaire 2020 §5.3 sky-view LUT for one camera: the radiance over view directions in the
+/// camera's local frame, azimuth measured from a reference light, summed over every light. Above
+/// the horizon it is the in-scattering; below, the in-scattering plus the ground's radiance
+/// attenuated by the air in front of it (for a uniform spherical ground, a function of the
+/// direction alone). Airless bodies outside the atmosphere (the Moon) are not in the table: a
+/// view ray reaches them only after leaving the air, so each pixel draws them over it, as it
+/// draws the suns' discs.
 pub struct SkyView {
     table: Table2,
+    azimuth: SkyViewAzimuth,
     up: Direction,
-    sun_horizontal: Direction,
+    /// The horizontal frame of the azimuth: toward the reference light (φ = 0), and up × that
+    /// (φ = +90°).
+    light_horizontal: Direction,
+    light_side: Direction,
     r: f64,
     bottom_radius: f64,
-    /// The sun disc as the camera sees it (`ApparentDisc`), when the scene draws it.
-    disc: Option<ApparentDisc>,
+    /// Each sun's disc as the camera sees it (`ApparentDisc`), when the scene draws them.
+    discs: Vec<ApparentDisc>,
 }
 
 impl SkyView {
-    /// Whether the sky-view path can draw this scene: one body with an atmosphere, the camera
-    /// inside it, one parallel-beam sun, and not the reference mode (which path traces per ray).
+    /// Whether the sky-view path can draw this scene: body 0 has an atmosphere with the camera
+    /// inside it, every other body is airless and clear of that atmosphere (a view ray meets it
+    /// only in space), there is a light, and not the reference mode (which path traces per ray).
     pub fn applies(ctx: &Context, rig: &CameraRig) -> bool {
         let s = &ctx.scene;
-        s.bodies.len() == 1
-            && s.render.multiple_scattering != crate::scene::MultipleScatteringMode::Reference
-            && ctx.lights.len() == 1
-            && ctx.lights[0].position.is_none()
-            && s.bodies[0]
-                .atmosphere
-                .as_ref()
-                .is_some_and(|a| (rig.position - s.bodies[0].centre_m).length() < a.top_radius)
+        let Some((planet, others)) = s.bodies.split_first() else { return false };
+        let Some(atmosphere) = planet.atmosphere.as_ref() else { return false };
+        s.render.multiple_scattering != crate::scene::MultipleScatteringMode::Reference
+            && !ctx.lights.is_empty()
+            && (rig.position - planet.centre_m).length() < atmosphere.top_radius
+            && others.iter().all(|b| {
+                b.atmosphere.is_none() && (b.centre_m - planet.centre_m).length() > atmosphere.top_radius + b.radius_m
+            })
     }
 
-    pub fn build(ctx: &Context, position: Position, width: usize, height: usize) -> Self {
+    /// The azimuth layout for `ctx`'s scene: half where one light and one body leave the sky
+    /// symmetric about the light's vertical plane.
+    pub fn azimuth_of(bodies: usize, lights: usize) -> SkyViewAzimuth {
+        if bodies == 1 && lights == 1 {
+            SkyViewAzimuth::Half
+        } else {
+            SkyViewAzimuth::Full
+        }
+    }
+
+    /// Build for a camera at `position` with a half-azimuth table `half_width` × `height`.
+    pub fn build(ctx: &Context, position: Position, half_width: usize, height: usize) -> Self {
         let body = &ctx.scene.bodies[0];
         let atmosphere = body.atmosphere.as_ref().expect("sky view needs an atmosphere");
         let rel = position - body.centre_m;
         let r = rel.length();
         let up = rel / r;
-        let omega_s = ctx.lights[0].direction;
-        let mut sun_horizontal = omega_s - up * omega_s.dot(up);
-        if sun_horizontal.length_squared() < 1e-18 {
-            sun_horizontal = crate::geometry::orthonormal_basis(up).0;
-        }
-        let sun_horizontal = sun_horizontal.normalize();
-        let sun_side = up.cross(sun_horizontal);
+        let reference =
+            &ctx.lights[sky_view_reference_light(body.centre_m, atmosphere.bottom_radius, &ctx.lights, position)];
+        let (light_horizontal, light_side) = horizontal_frame(up, reference.direction_from(position));
+        let azimuth = Self::azimuth_of(ctx.scene.bodies.len(), ctx.lights.len());
+        let width = azimuth.width(half_width);
         let rb = atmosphere.bottom_radius;
         let table = Table2::from_fn(width, height, |u, v| {
-            let (mu, cos_phi) = mu_cos_phi_from_sky_view_uv(rb, r, u, v, (width, height));
-            let sin_phi = (1.0 - cos_phi * cos_phi).max(0.0).sqrt();
+            let (mu, cos_phi, sin_phi) = mu_phi_from_sky_view_uv(rb, r, u, v, azimuth, (width, height));
             let sin_theta = (1.0 - mu * mu).max(0.0).sqrt();
-            let dir = (up * mu + (sun_horizontal * cos_phi + sun_side * sin_phi) * sin_theta).normalize();
+            let dir = (up * mu + (light_horizontal * cos_phi + light_side * sin_phi) * sin_theta).normalize();
             let Some((t0, t1)) = ray_sphere_segment(rel, dir, Position::ZERO, atmosphere.top_radius) else {
                 return Spectrum::ZERO;
             };
@@ -150,32 +166,43 @@ impl SkyView {
                 None => in_scattered,
             }
         });
-        let light = &ctx.lights[0];
-        let disc = ctx.scene.render.sun_disc.then(|| {
-            ApparentDisc::seen_from(
-                atmosphere.refraction_table(),
-                rel,
-                omega_s,
-                light.angular_radius,
-                light.disc_radiance(),
-                &light.limb_darkening,
-            )
-        });
-        Self { table, up, sun_horizontal, r, bottom_radius: rb, disc }
+        let discs = if ctx.scene.render.sun_disc {
+            ctx.lights
+                .iter()
+                .filter(|l| l.emitter.is_none())
+                .map(|l| {
+                    ApparentDisc::seen_from(
+                        atmosphere.refraction_table(),
+                        rel,
+                        l.direction_from(position),
+                        l.angular_radius,
+                        l.disc_radiance(),
+                        &l.limb_darkening,
+                    )
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
+        Self { table, azimuth, up, light_horizontal, light_side, r, bottom_radius: rb, discs }
     }
 
     /// Radiance along `dir` from the camera: the table (in-scattering, and below the horizon the
-    /// ground through the air in front of it), plus the sun disc linearised about its apparent
-    /// centre (`ApparentDisc`). `transmittance` is to the top
-    /// of the atmosphere for a sky ray; for a ground ray it is T(camera → ground) from the
-    /// transmittance LUT.
+    /// ground through the air in front of it), plus, through T(camera → top), the nearest
+    /// airless body the ray meets in space or else the suns' discs linearised about their
+    /// apparent centres (`ApparentDisc`). `transmittance` is to the top of the atmosphere for a
+    /// sky ray; for a ground ray it is T(camera → ground) from the transmittance LUT.
     pub fn radiance(&self, ctx: &Context, dir: Direction) -> RaySample {
         let mu = dir.dot(self.up);
         let horizontal = dir - self.up * mu;
         let h = horizontal.length();
-        let cos_phi = if h > 1e-12 { (horizontal.dot(self.sun_horizontal) / h).clamp(-1.0, 1.0) } else { 1.0 };
-        let (u, v) =
-            sky_view_uv_from_mu_cos_phi(self.bottom_radius, self.r, mu, cos_phi, (self.table.width, self.table.height));
+        let phi = if h > 1e-12 {
+            ((horizontal.dot(self.light_horizontal) / h).clamp(-1.0, 1.0), horizontal.dot(self.light_side) / h)
+        } else {
+            (1.0, 0.0)
+        };
+        let size = (self.table.width, self.table.height);
+        let (u, v) = sky_view_uv_from_mu_phi(self.bottom_radius, self.r, mu, phi, self.azimuth, size);
         let ground = ray_intersects_ground(self.bottom_radius, self.r, mu);
         let half = self.table.height / 2;
         let rows = if ground { (half, self.table.height - 1) } else { (0, half - 1) };
@@ -189,14 +216,58 @@ impl SkyView {
             let t_ground = tables.transmittance_to_top(self.bottom_radius, -dir.dot(n));
             let t_camera = tables.transmittance_to_top(self.r, -mu);
             sample.transmittance = (t_ground / t_camera.max(Spectrum::splat(1e-30))).min(Spectrum::ONE);
-        } else {
-            sample.transmittance = tables.transmittance_to_top(self.r, mu);
-            if let Some(disc) = &self.disc {
-                sample.sun = sample.transmittance * disc.radiance(dir);
+            return sample;
+        }
+        sample.transmittance = tables.transmittance_to_top(self.r, mu);
+        let camera = ctx.scene.bodies[0].centre_m + self.up * self.r;
+        let body_hit = ctx.scene.bodies[1..]
+            .iter()
+            .enumerate()
+            .filter_map(|(k, b)| ray_sphere_first_hit(camera, dir, b.centre_m, b.radius_m).map(|t| (t, k + 1)))
+            .min_by(|a, b| a.0.total_cmp(&b.0));
+        match body_hit {
+            Some((t, i)) => sample.diffuse += sample.transmittance * ctx.surface_radiance(i, camera + dir * t, -dir),
+            None => {
+                for disc in &self.discs {
+                    sample.sun += sample.transmittance * disc.radiance(dir);
+                }
             }
         }
         sample
     }
+}
+
+/// The light a sky-view table's azimuth is measured from, which its crowded columns resolve
+/// best (the sun's aureole, or at night the Moon's): the brightest light whose direction from
+/// `camera` clears the planet (centre `planet_centre`, radius `bottom_radius`), else the
+/// brightest. The GPU's sky-view frame takes the same.
+pub fn sky_view_reference_light(
+    planet_centre: Position,
+    bottom_radius: f64,
+    lights: &[crate::scattering::LightSource],
+    camera: Position,
+) -> usize {
+    let key = |l: &crate::scattering::LightSource| {
+        let clears = ray_sphere_first_hit(camera, l.direction_from(camera), planet_centre, bottom_radius).is_none();
+        (clears, l.irradiance.element_sum())
+    };
+    (0..lights.len())
+        .max_by(|&a, &b| {
+            let (ka, kb) = (key(&lights[a]), key(&lights[b]));
+            ka.0.cmp(&kb.0).then(ka.1.total_cmp(&kb.1)).then(b.cmp(&a))
+        })
+        .unwrap_or(0)
+}
+
+/// The horizontal frame at a point whose zenith is `up`: the horizontal direction toward
+/// `toward` (any, where `toward` is vertical), and up × that.
+pub fn horizontal_frame(up: Direction, toward: Direction) -> (Direction, Direction) {
+    let mut horizontal = toward - up * toward.dot(up);
+    if horizontal.length_squared() < 1e-18 {
+        horizontal = crate::geometry::orthonormal_basis(up).0;
+    }
+    let horizontal = horizontal.normalize();
+    (horizontal, up.cross(horizontal))
 }
 
 /// Steps per sky-view texel. With the quadratic crowding of `march_steps` and exact per-step
@@ -241,7 +312,7 @@ impl<'a> Renderer<'a> {
             RenderPath::SkyView => Err(Error::invalid(
                 "render.path",
                 "sky-view",
-                "march or auto for this scene: the sky-view LUT needs one body, one parallel sun and the camera inside the atmosphere",
+                "march or auto for this scene: the sky-view LUT needs the camera inside body 0's atmosphere, a light, and every other body airless and outside that atmosphere",
             )),
         }
     }

@@ -143,14 +143,33 @@ fn eclipsed_moon_is_dim_and_red() {
     assert!(full.x > 0.0 && (1.0..1.6).contains(&(full.x / full.z)), "{full:?}");
 }
 
+/// The sky-view path against the march over a whole picture of `scene`: the same model, the
+/// sky-view table's interpolation being the only difference. The thresholds are those the GPU
+/// must meet against the CPU (40 dB sRGB PSNR, 1 % mean relative error over pixels above 1 % of
+/// the maximum), since the GPU's LUT path shares this approximation.
+fn assert_sky_view_matches_the_march(scene: Scene, label: &str) {
+    let mut fast = scene.clone();
+    fast.render.path = RenderPath::SkyView;
+    let mut reference = scene.clone();
+    reference.render.path = RenderPath::March;
+    let (a, w, h) = render(fast);
+    let (e, _, _) = render(reference);
+    let ctx = Context::new(scene).unwrap();
+    let tm = skyscatter::render::ToneMap::new(ctx.lights[0].irradiance, ctx.scene.camera.exposure_ev);
+    let d = skyscatter::compare::compare_images(&a, &e, tm, 0.01);
+    eprintln!("  {label}: PSNR {:.1} dB, mean relative error {:.4}", d.psnr_db, d.mean_relative_error);
+    if !(d.psnr_db >= 40.0 && d.mean_relative_error <= 0.01) {
+        let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("test-failures");
+        let written = skyscatter::compare::write_failure_images(&dir, &format!("sky-view-{label}"), w, h, &a, &e, tm);
+        panic!("{label}: {d:?}; images: {written:?}");
+    }
+}
+
 #[test]
 fn sky_view_path_matches_the_march() {
-    // The fast path against the reference over a whole picture: the same model, the sky-view
-    // table's interpolation being the only difference. The thresholds are those the GPU must
-    // meet against the CPU (40 dB sRGB PSNR, 1 % mean relative error over pixels above 1 % of
-    // the maximum), since the GPU's LUT path shares this approximation. The ground is baked
-    // into the table's lower rows, so the last cases look down on it from an aircraft, once in
-    // daylight and once with the sun low enough that the far ground is in twilight.
+    // The ground is baked into the table's lower rows, so the last cases look down on it from an
+    // aircraft, once in daylight and once with the sun low enough that the far ground is in
+    // twilight.
     for (sun, model, altitude_m, view_elevation_deg) in [
         (60.0, CameraModel::Perspective, 2.0, 20.0),
         (2.0, CameraModel::Perspective, 2.0, 20.0),
@@ -158,37 +177,42 @@ fn sky_view_path_matches_the_march() {
         (40.0, CameraModel::Perspective, 10_000.0, -30.0),
         (1.0, CameraModel::Equirect, 10_000.0, 0.0),
     ] {
-        eprintln!("sky-view vs march, sun {sun}°, {model:?}, {altitude_m} m up:");
         let mut scene = presets::scene("earth").unwrap();
         scene.suns[0].elevation_deg = sun;
         scene.observer.altitude_m = altitude_m;
         scene.camera.model = model;
         scene.camera.view_elevation_deg = view_elevation_deg;
         (scene.camera.width, scene.camera.height) = if model == CameraModel::Equirect { (128, 64) } else { (96, 54) };
-        let mut fast = scene.clone();
-        fast.render.path = RenderPath::SkyView;
-        let mut reference = scene.clone();
-        reference.render.path = RenderPath::March;
-        let (a, w, h) = render(fast);
-        let (e, _, _) = render(reference);
-        let ctx = Context::new(scene).unwrap();
-        let tm = skyscatter::render::ToneMap::new(ctx.lights[0].irradiance, ctx.scene.camera.exposure_ev);
-        let d = skyscatter::compare::compare_images(&a, &e, tm, 0.01);
-        eprintln!("  PSNR {:.1} dB, mean relative error {:.4}", d.psnr_db, d.mean_relative_error);
-        if !(d.psnr_db >= 40.0 && d.mean_relative_error <= 0.01) {
-            let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("test-failures");
-            let written = skyscatter::compare::write_failure_images(
-                &dir,
-                &format!("sky-view-sun{sun}-{model:?}"),
-                w,
-                h,
-                &a,
-                &e,
-                tm,
-            );
-            panic!("sun {sun} {model:?}: {d:?}; images: {written:?}");
-        }
+        assert_sky_view_matches_the_march(scene, &format!("sun {sun}°, {model:?}, {altitude_m} m up"));
     }
+}
+
+#[test]
+fn sky_view_path_matches_the_march_with_the_moon_and_two_suns() {
+    // A second light or a second body takes the full-azimuth table; the Moon is drawn over it
+    // per pixel. The moonlit night toward the Moon (its aureole at the reference light) and all
+    // round; a daytime Moon (two lights, the sun's aureole at the reference); two suns at
+    // different azimuths, the second's aureole away from the table's crowded columns.
+    let moonlit = presets::scene("earth-moonlit").unwrap();
+    // The Moon, a body outside the air and a second light, leaves the sky-view path the default.
+    let ctx = Context::new(moonlit.clone()).unwrap();
+    assert_eq!(Renderer::path_name_for(&ctx, &CameraRig::from_scene(&ctx.scene)).unwrap(), "sky-view");
+    assert_sky_view_matches_the_march(small(moonlit.clone(), 96, 54), "moonlit, toward the Moon");
+    let mut all_round = small(moonlit.clone(), 128, 64);
+    all_round.camera.model = CameraModel::Equirect;
+    assert_sky_view_matches_the_march(all_round, "moonlit, equirect");
+    let mut daytime = small(moonlit, 96, 54);
+    daytime.suns[0].elevation_deg = 30.0;
+    daytime.camera.exposure_ev = 0.0;
+    assert_sky_view_matches_the_march(daytime, "daytime Moon");
+    let mut two_suns = small(presets::scene("earth").unwrap(), 128, 64);
+    two_suns.camera.model = CameraModel::Equirect;
+    two_suns.suns[0].elevation_deg = 3.0;
+    let mut second = two_suns.suns[0].clone();
+    (second.elevation_deg, second.azimuth_deg) = (8.0, 250.0);
+    second.irradiance = Spectrum::new(1.2, 0.9, 0.5);
+    two_suns.suns.push(second);
+    assert_sky_view_matches_the_march(two_suns, "two suns");
 }
 
 #[test]

@@ -83,14 +83,16 @@ fn r_mu_s_from_multiple_scattering_uv(bottom_radius: Length, top_radius: Length,
     return vec2<f32>(bottom_radius + x_r * (top_radius - bottom_radius), 2.0 * x_mu_s - 1.0);
 }
 
-/// The sky-view LUT's (width, height) in texels.
-fn sky_view_size() -> vec2<u32> {
-    return vec2<u32>(SKY_VIEW_LUT_WIDTH, SKY_VIEW_LUT_HEIGHT);
+/// The sky-view LUT's (width, height) in texels: a full-azimuth table (`SkyViewAzimuth::Full`)
+/// is twice as wide. The texture is allocated at the full width.
+fn sky_view_size(full_azimuth: bool) -> vec2<u32> {
+    return vec2<u32>(select(SKY_VIEW_LUT_WIDTH, 2u * SKY_VIEW_LUT_WIDTH, full_azimuth), SKY_VIEW_LUT_HEIGHT);
 }
 
-/// Hillaire 2020 sky-view mapping: (μ, cos φ) → (u, v), horizon at v = ½, square-root crowding
-/// toward it and toward the sun. `size` is the table's (width, height).
-fn sky_view_uv_from_mu_cos_phi(bottom_radius: Length, r: Length, mu: Number, cos_phi: Number, size: vec2<u32>) -> vec2<f32> {
+/// Hillaire 2020 sky-view mapping (`sky_view_uv_from_mu_phi`): (μ, cos φ, sin φ) → (u, v),
+/// horizon at v = ½, square-root crowding toward it and toward the reference light; a full
+/// table puts φ ∈ (−π, π] on ½ ∓ sin(φ/2)/2. `size` is the table's (width, height).
+fn sky_view_uv_from_mu_phi(bottom_radius: Length, r: Length, mu: Number, cos_phi: Number, sin_phi: Number, full_azimuth: bool, size: vec2<u32>) -> vec2<f32> {
     let v_horizon = sqrt(max((r - bottom_radius) * (r + bottom_radius), 0.0));
     let beta = acos(clamp(v_horizon / r, -1.0, 1.0));
     let zenith_horizon_angle = PI - beta;
@@ -103,12 +105,16 @@ fn sky_view_uv_from_mu_cos_phi(bottom_radius: Length, r: Length, mu: Number, cos
         let c = sqrt(clamp((theta - zenith_horizon_angle) / max(beta, 1e-12), 0.0, 1.0));
         y = 0.5 + 0.5 * c;
     }
-    let x = sqrt(clamp(0.5 - 0.5 * cos_phi, 0.0, 1.0));
+    let half = sqrt(clamp(0.5 - 0.5 * cos_phi, 0.0, 1.0));
+    var x = half;
+    if (full_azimuth) {
+        x = 0.5 + 0.5 * select(half, -half, sin_phi < 0.0);
+    }
     return vec2<f32>(texture_coord_from_unit_range(x, size.x), texture_coord_from_unit_range(y, size.y));
 }
 
-/// Inverse of `sky_view_uv_from_mu_cos_phi`: (u, v) → (μ, cos φ).
-fn mu_cos_phi_from_sky_view_uv(bottom_radius: Length, r: Length, u: Number, v: Number, size: vec2<u32>) -> vec2<f32> {
+/// Inverse of `sky_view_uv_from_mu_phi`: (u, v) → (μ, cos φ, sin φ), sin φ ≥ 0 in a half table.
+fn mu_phi_from_sky_view_uv(bottom_radius: Length, r: Length, u: Number, v: Number, full_azimuth: bool, size: vec2<u32>) -> vec3<f32> {
     let x = clamp(unit_range_from_texture_coord(u, size.x), 0.0, 1.0);
     let y = clamp(unit_range_from_texture_coord(v, size.y), 0.0, 1.0);
     let v_horizon = sqrt(max((r - bottom_radius) * (r + bottom_radius), 0.0));
@@ -122,7 +128,10 @@ fn mu_cos_phi_from_sky_view_uv(bottom_radius: Length, r: Length, u: Number, v: N
         let c = 2.0 * y - 1.0;
         theta = zenith_horizon_angle + beta * c * c;
     }
-    return vec2<f32>(cos(theta), 1.0 - 2.0 * x * x);
+    let signed = select(x, 2.0 * x - 1.0, full_azimuth);
+    let cos_phi = 1.0 - 2.0 * signed * signed;
+    let sin_phi = sqrt(max((1.0 - cos_phi) * (1.0 + cos_phi), 0.0));
+    return vec3<f32>(cos(theta), cos_phi, select(sin_phi, -sin_phi, signed < 0.0));
 }
 
 /// The four texels and weights of `Table2::sample_clamped`: texel i's centre at (i + ½)/size,

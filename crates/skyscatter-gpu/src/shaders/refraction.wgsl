@@ -301,15 +301,15 @@ fn geometric_from_apparent_direction(atmosphere: u32, x: Position, dir: Directio
     return normalize(dir * cos(delta) + toward * sin(delta));
 }
 
-/// `ApparentDisc::radiance` for the sky-view frame's disc and light 0: the disc's radiance
+/// `ApparentDisc::radiance` for the sky-view frame's disc of light l: the disc's radiance
 /// along `dir`, the offset from its apparent centre stretched along the vertical back to
 /// geometric angles; sin γ from the chord c, |c| √(1 − |c|²/4), so a pixel pays no
-/// trigonometry. The uniforms are read in place, with constant indices (Horner unrolled):
-/// software GPUs copy a struct passed by value, and index a copied array through memory, per
-/// pixel.
-fn sky_view_disc_radiance(dir: Direction) -> Spectrum {
-    let centre = scene.sky_view.disc.centre;
-    let vertical = scene.sky_view.disc.vertical;
+/// trigonometry. The uniforms are read in place, the coefficients with constant indices (Horner
+/// unrolled): software GPUs copy a struct passed by value, and index a copied array through memory,
+/// per pixel.
+fn sky_view_disc_radiance(l: u32, dir: Direction) -> Spectrum {
+    let centre = scene.sky_view.discs[l].centre;
+    let vertical = scene.sky_view.discs[l].vertical;
     let d = dir - centre.xyz;
     let c = d + vertical.xyz * (dot(d, vertical.xyz) * (vertical.w - 1.0));
     let c2 = dot(c, c);
@@ -317,7 +317,7 @@ fn sky_view_disc_radiance(dir: Direction) -> Spectrum {
     // c² < 2: the near hemisphere, where sin γ grows with γ.
     let inside = s < 1.0 && c2 < 2.0;
     let mu = sqrt(max(1.0 - s * s, 0.0));
-    let a = &scene.lights[0].limb_darkening.coefficients;
+    let a = &scene.lights[l].limb_darkening.coefficients;
     let i = ((((a[5].xyz * mu + a[4].xyz) * mu + a[3].xyz) * mu + a[2].xyz) * mu + a[1].xyz) * mu + a[0].xyz;
-    return select(Spectrum(0.0), scene.sky_view.disc.centre_radiance.xyz * i, inside);
+    return select(Spectrum(0.0), scene.sky_view.discs[l].centre_radiance.xyz * i, inside);
 }

@@ -1,10 +1,11 @@
 // Pass: the sky-view LUT (`SkyView::build`): radiance over view directions in the camera's
-// local frame, azimuth from the sun, for body 0 with the camera inside its atmosphere; below the
-// horizon the ground seen through the air is included.
+// local frame, azimuth from the reference light, summed over the lights, for body 0 with the
+// camera inside its atmosphere; below the horizon the ground seen through the air is included.
 
 @compute @workgroup_size(WORKGROUP_SIZE_2D, WORKGROUP_SIZE_2D, 1)
 fn build_sky_view_lut(@builtin(global_invocation_id) invocation: vec3<u32>) {
-    let size = sky_view_size();
+    let full_azimuth = scene.sky_view.light_side.w != 0.0;
+    let size = sky_view_size(full_azimuth);
     // Two dispatches share the table (shape.rs): the sunlit pipeline draws the columns before
     // `sky_view_exact_from_column`, the exact one the columns from it on.
     let split = min(scene.sky_view_exact_from_column, size.x);
@@ -25,12 +26,10 @@ fn build_sky_view_lut(@builtin(global_invocation_id) invocation: vec3<u32>) {
     let rel = -body.centre.xyz;
     let u = (f32(id.x) + 0.5) / f32(size.x);
     let v = (f32(id.y) + 0.5) / f32(size.y);
-    let mu_cos_phi = mu_cos_phi_from_sky_view_uv(rb, r, u, v, size);
-    let mu = mu_cos_phi.x;
-    let cos_phi = mu_cos_phi.y;
-    let sin_phi = sqrt(max((1.0 - cos_phi) * (1.0 + cos_phi), 0.0));
+    let mu_phi = mu_phi_from_sky_view_uv(rb, r, u, v, full_azimuth, size);
+    let mu = mu_phi.x;
     let sin_theta = sqrt(max((1.0 - mu) * (1.0 + mu), 0.0));
-    let dir = normalize(up * mu + (frame.sun_horizontal.xyz * cos_phi + frame.sun_side.xyz * sin_phi) * sin_theta);
+    let dir = normalize(up * mu + (frame.light_horizontal.xyz * mu_phi.y + frame.light_side.xyz * mu_phi.z) * sin_theta);
     let seg = ray_sphere_segment(rel, dir, Position(0.0), body.atmosphere.top_radius);
     var l = Spectrum(0.0);
     if (seg.hit) {
@@ -44,5 +43,5 @@ fn build_sky_view_lut(@builtin(global_invocation_id) invocation: vec3<u32>) {
             l += m.transmittance * surface_radiance(0u, dir * ground.t_near, -dir);
         }
     }
-    textureStore(sky_view_lut_out, id.xy, vec4<f32>(l, 1.0));
+    textureStore(sky_view_radiance_out, id.xy, vec4<f32>(l, 1.0));
 }

@@ -140,9 +140,9 @@ struct ApparentDisc {
 
 struct SkyViewFrame {
     up: vec4<f32>,
-    sun_horizontal: vec4<f32>,
-    sun_side: vec4<f32>,
-    disc: ApparentDisc,
+    light_horizontal: vec4<f32>,
+    light_side: vec4<f32>,
+    discs: array<ApparentDisc, MAX_LIGHTS>,
 }
 
 /// How a depth value becomes a distance in `apply_aerial_perspective`: x = near plane (m),
