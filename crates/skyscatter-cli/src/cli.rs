@@ -131,7 +131,7 @@ pub struct PlaceArgs {
     /// Sun compass azimuth, degrees clockwise from north (default 180).
     #[arg(long, allow_hyphen_values = true)]
     pub sun_azimuth: Option<f64>,
-    /// Date and time (RFC 3339) for the sun's position; needs --latitude and --longitude.
+    /// Date and time (RFC 3339) for the Sun's position, and on Earth the Moon's (as a body and a light, unless the scene has its own or sets observer.moon = false); needs --latitude and --longitude.
     #[arg(long, requires_all = ["latitude", "longitude"], conflicts_with_all = ["sun_elevation", "sun_azimuth"])]
     pub time: Option<String>,
     /// Observer latitude for --time, degrees north (−90 to 90).

@@ -7,7 +7,7 @@ use skyscatter::presets::DEFAULT_PRESET;
 use skyscatter::reference::ReferenceSettings;
 use skyscatter::render::{CameraRig, Renderer, RowSource, SpectralRenderer, ToneMap};
 use skyscatter::scene::CameraModel;
-use skyscatter::solar_position::sun_elevation_azimuth;
+use skyscatter::solar_position::{add_the_moon, sun_elevation_azimuth};
 use skyscatter::spectrum::{spectral_scene, tables, SpectralSampling, MAX_LUMINOUS_EFFICACY};
 use skyscatter::{Context, Error, Scene};
 use std::time::Instant;
@@ -69,6 +69,7 @@ pub fn apply_place(scene: &mut Scene, a: &PlaceArgs) -> Result<(), Error> {
     if let (Some(t), Some(lat), Some(lon)) = (&a.time, a.latitude, a.longitude) {
         let (e, az) = sun_elevation_azimuth(t, lat, lon)?;
         sun_angles = (Some(e), Some(az));
+        add_the_moon(scene, t, lat, lon)?;
     }
     if sun_angles.0.is_some() || sun_angles.1.is_some() {
         let sun = scene.suns.first_mut().ok_or_else(|| Error::invalid("suns", "[]", "at least one sun"))?;

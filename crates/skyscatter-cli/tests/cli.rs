@@ -465,6 +465,37 @@ fn ephemeris_prints_the_sun_and_the_moon() {
     // Refraction lifts every body, a few arcseconds at 70°: Bennett's cot(70° + …)′ = 0.35′.
     let lift = f("sun", "apparent_elevation_deg") - sun_el;
     assert!(lift > 0.8 * 0.35 / 60.0 && lift < 1.2 * 0.35 / 60.0, "{lift}");
+    // A date and a place add that Moon to an Earth scene, as a body and a light, and the sky-view
+    // path stays the default. Christmas Eve 2026, 22:00 UT, Paris: a Moon 13° from full, 50° up.
+    let place = ["--time", "2026-12-24T22:00:00Z", "--latitude", "48.85", "--longitude", "2.35"];
+    let out = skyscatter(&[&["light", "--preset", "earth", "--resolution", "32", "--json"][..], &place].concat());
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let names: Vec<&str> = v["lights"].as_array().unwrap().iter().map(|l| l["name"].as_str().unwrap()).collect();
+    assert_eq!(names, ["sun", "moon"], "{v}");
+    let moon_lx = v["lights"][1]["illuminance_lux"].as_f64().unwrap();
+    // 0.30 lx above the air (the ephemeris), through 1.3 airmasses of the clear day's air.
+    assert!((0.15..0.3).contains(&moon_lx), "{moon_lx}");
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("moon.png");
+    let out = skyscatter(
+        &[
+            &["render", "--preset", "earth", "--width", "32", "--height", "18", "--quiet", "--json"][..],
+            &place,
+            &["-o", png.to_str().unwrap()],
+        ]
+        .concat(),
+    );
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["path"], "sky-view", "{v}");
+    // `observer.moon = false` leaves it out.
+    let out = skyscatter(
+        &[&["light", "--preset", "earth", "--resolution", "32", "--json", "--set", "observer.moon=false"][..], &place]
+            .concat(),
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["lights"].as_array().map(Vec::len), Some(1), "{v}");
     assert_rejected(
         &["ephemeris", "--time", "2024-04-08", "--latitude", "0", "--longitude", "0"],
         &["--time", "RFC 3339"],

@@ -27,12 +27,15 @@ pub struct PyScene {
     doc: toml::Value,
     origin: String,
     scene: Scene,
+    /// The last body of `bodies` is the Moon a date and a place put there (`set_sun`), which
+    /// the next date replaces.
+    dated_moon: bool,
 }
 
 impl PyScene {
     fn from_doc(doc: toml::Value, origin: String) -> Result<Self, Error> {
         let scene = Scene::from_value(doc.clone(), &origin)?;
-        Ok(Self { doc, origin, scene })
+        Ok(Self { doc, origin, scene, dated_moon: false })
     }
 
     /// The parsed scene, before `validate` (as `load_scene` returns it to the CLI's commands).
@@ -44,7 +47,9 @@ impl PyScene {
     fn edit(&mut self, change: impl FnOnce(&mut toml::Value) -> Result<(), Error>) -> Result<(), Error> {
         let mut doc = self.doc.clone();
         change(&mut doc)?;
+        let dated_moon = self.dated_moon;
         *self = Self::from_doc(doc, self.origin.clone())?;
+        self.dated_moon = dated_moon;
         Ok(())
     }
 }
@@ -103,7 +108,9 @@ impl PyScene {
     /// above the observer, or by a date and a place: `time` (RFC 3339, e.g.
     /// `"2024-06-21T12:00:00+02:00"`), `latitude` (degrees north) and `longitude` (degrees east).
     /// As the CLI's `--sun-elevation`/`--sun-azimuth` and `--time`/`--latitude`/`--longitude`:
-    /// it replaces a `direction` or `position_m` the sun had; a value not given is kept.
+    /// it replaces a `direction` or `position_m` the sun had; a value not given is kept. A date
+    /// and a place also add that Moon to an Earth scene without one (unless `observer.moon` is
+    /// false), as a body and so as a light.
     #[pyo3(signature = (elevation_deg = None, azimuth_deg = None, *, time = None, latitude = None, longitude = None))]
     fn set_sun(
         &mut self,
@@ -137,7 +144,34 @@ impl PyScene {
         if angles == (None, None) {
             return Ok(());
         }
+        // A date and a place bring that Moon into an Earth scene, as `--time` does, in place of
+        // the one an earlier date brought.
+        let dated = time.is_some();
+        let replaced = dated && self.dated_moon && self.scene.bodies.last().is_some_and(|b| b.name == "moon");
+        let moon = match (time, latitude, longitude) {
+            (Some(t), Some(lat), Some(lon)) => {
+                let mut scene = self.scene.clone();
+                if replaced {
+                    scene.bodies.pop();
+                }
+                skyscatter::solar_position::add_the_moon(&mut scene, t, lat, lon)
+                    .map_err(to_py)?
+                    .then(|| scene.bodies.pop())
+                    .flatten()
+            }
+            _ => None,
+        };
         self.edit(|doc| {
+            let bodies = doc
+                .get_mut("bodies")
+                .and_then(|b| b.as_array_mut())
+                .ok_or_else(|| Error::invalid("bodies", "[]", "the scene's bodies"))?;
+            if replaced {
+                bodies.pop();
+            }
+            if let Some(body) = &moon {
+                bodies.push(toml::Value::try_from(body).map_err(|e| Error::Parse(e.to_string()))?);
+            }
             let sun = doc
                 .get_mut("suns")
                 .and_then(|s| s.as_array_mut())
@@ -154,7 +188,11 @@ impl PyScene {
             }
             Ok(())
         })
-        .map_err(to_py)
+        .map_err(to_py)?;
+        if dated {
+            self.dated_moon = moon.is_some();
+        }
+        Ok(())
     }
 
     /// Set the vertical optical depth at 550 nm of the scene's aerosol (the first constituent

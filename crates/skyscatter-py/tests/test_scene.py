@@ -108,6 +108,14 @@ def test_sun_by_date_and_place():
     elevation, azimuth = scene.sun_elevation_azimuth_deg
     assert elevation == pytest.approx(61.96, abs=0.1)
     assert azimuth == pytest.approx(180.0, abs=1.0)
+    # The date and the place bring that Moon in, as --time does; a later date moves it.
+    assert scene.to_toml().count('name = "moon"') == 1
+    first = scene.to_toml()
+    scene.set_sun(time="2024-06-20T22:00:00Z", latitude=51.48, longitude=0.0)
+    assert scene.to_toml().count('name = "moon"') == 1 and scene.to_toml() != first
+    scene.set("observer.moon", False)
+    scene.set_sun(time="2024-06-21T22:00:00Z", latitude=51.48, longitude=0.0)
+    assert 'name = "moon"' not in scene.to_toml()
     with pytest.raises(ValueError, match="time/latitude/longitude"):
         scene.set_sun(time="2024-06-20T12:00:00Z", latitude=51.48)
     with pytest.raises(ValueError, match="latitude"):

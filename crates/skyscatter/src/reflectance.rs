@@ -54,6 +54,11 @@ pub const LUNAR_SURGE_AMPLITUDE: Number = 0.93;
 pub const LUNAR_SURGE_WIDTH: Number = 0.06;
 /// The single-scattering albedo w the fit gives for V (550 nm).
 pub const LUNAR_SINGLE_SCATTERING_ALBEDO_V: Number = 0.254;
+/// The Moon's w against wavelength (nm): V's, reddened as the Moon's B−V of 0.92 against the
+/// Sun's 0.65 says (×0.78 at 440 nm), the same linear slope carried on to 680 nm (×1.25). The
+/// `full-moon` and `earth-moonlit` presets' albedo.
+pub const LUNAR_SINGLE_SCATTERING_ALBEDO: [(Number, Number); 3] =
+    [(440.0, 0.198), (550.0, LUNAR_SINGLE_SCATTERING_ALBEDO_V), (680.0, 0.317)];
 
 impl Reflectance {
     /// r(μ₀, μ, α) for a surface of albedo `albedo` (module docs). Zero where the light or the

@@ -249,15 +249,23 @@ pub struct Observer {
     /// Height above the body's surface. units: m. domain: ≥ 0.
     #[serde(default = "default_altitude")]
     pub altitude_m: Length,
+    /// Whether a date and place (`--time`) add the Moon to an Earth scene that has none
+    /// (`solar_position::place_sun_and_moon`).
+    #[serde(default = "default_moon")]
+    pub moon: bool,
 }
 
 fn default_altitude() -> f64 {
     2.0
 }
 
+fn default_moon() -> bool {
+    true
+}
+
 impl Default for Observer {
     fn default() -> Self {
-        Self { body: None, altitude_m: default_altitude() }
+        Self { body: None, altitude_m: default_altitude(), moon: default_moon() }
     }
 }
 
