@@ -10,6 +10,7 @@ done
 $bin render --preset earth --camera equirect --width 512 --sun-elevation 25 --quiet -o docs/presets/earth-equirect.png
 $bin render --preset earth --camera fisheye --width 320 --height 320 --view-elevation 90 --sun-elevation 30 --quiet -o docs/presets/earth-fisheye.png
 $bin render --preset earth --spectral 24 --sun-elevation 30 --width 480 --height 270 --quiet -o docs/presets/earth-spectral.png
+$bin render --preset binary-sunset --spectral 24 --width 480 --height 270 --quiet -o docs/presets/binary-sunset-spectral.png
 $bin render --preset earth-moonlit --camera fisheye --width 320 --height 320 --view-elevation 90 --quiet -o docs/presets/earth-moonlit-fisheye.png
 $bin render --preset earth --multiple-scattering reference --sun-elevation 30 --width 240 --height 135 --quiet -o docs/presets/earth-reference-mode.png
 # GPU pictures (needs a Vulkan driver; lavapipe is enough).

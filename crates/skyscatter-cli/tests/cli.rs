@@ -48,6 +48,10 @@ fn bad_input_is_one_clear_line_and_exit_2() {
         &["top_radius_m", "6000000"],
     );
     assert_rejected(&["render", "--width", "0", "-o", o], &["camera.width", "0", "1 to 16384"]);
+    assert_rejected(
+        &["render", "--preset", "binary-sunset", "--set", "suns[1].spectrum.temperature_k=100", "-o", o],
+        &["suns[1].spectrum.temperature_k", "100", "1000 to 50000 K"],
+    );
     assert_rejected(&["render", "--width", "16384", "--height", "16384", "-o", o], &["pixels"]);
     assert_rejected(&["render", "--preset", "venus", "-o", o], &["venus", "earth", "mars", "lunar-eclipse"]);
     assert_rejected(&["render", "-o", dir.path().join("x.tiff").to_str().unwrap()], &["--output", ".png or .exr"]);

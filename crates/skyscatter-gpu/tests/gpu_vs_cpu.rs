@@ -170,18 +170,13 @@ fn earth_moonlit_toward_the_moon() {
     check("earth-moonlit-moon", &s, Path::Lut);
 }
 
-/// Two suns at different azimuths (a binary star's sunset): the full-azimuth table, each sun's
-/// light, aureole and twilight in it.
+/// Two suns at different azimuths (`binary-sunset`, the companion a black body): the
+/// full-azimuth table, each sun's light, aureole and twilight in it, all round.
 #[test]
-fn two_suns() {
-    let mut s = scene("earth", 128, 64);
+fn binary_sunset() {
+    let mut s = scene("binary-sunset", 128, 64);
     s.camera.model = CameraModel::Equirect;
-    s.suns[0].elevation_deg = 3.0;
-    let mut second = s.suns[0].clone();
-    (second.elevation_deg, second.azimuth_deg) = (8.0, 250.0);
-    second.irradiance = glam::DVec3::new(1.2, 0.9, 0.5);
-    s.suns.push(second);
-    check("two-suns", &s, Path::Lut);
+    check("binary-sunset", &s, Path::Lut);
 }
 
 /// The ray-march path on a scene the LUT path would take: the two GPU paths agree with the same

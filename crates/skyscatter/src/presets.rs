@@ -13,6 +13,7 @@ pub const PRESETS: &[(&str, &str)] = &[
     ("lunar-eclipse", include_str!("../presets/lunar-eclipse.toml")),
     ("full-moon", include_str!("../presets/full-moon.toml")),
     ("earth-moonlit", include_str!("../presets/earth-moonlit.toml")),
+    ("binary-sunset", include_str!("../presets/binary-sunset.toml")),
 ];
 
 /// The default scene of `skyscatter render` with no flags.

@@ -583,6 +583,9 @@ impl Scene {
                     return Err(Error::invalid(format!("{f}.irradiance"), x, "an irradiance ≥ 0"));
                 }
             }
+            if let Some(spectrum) = &s.spectrum {
+                spectrum.validate(&format!("{f}.spectrum"))?;
+            }
         }
         self.observer_body()?;
         check_length("observer.altitude_m", self.observer.altitude_m, true)?;

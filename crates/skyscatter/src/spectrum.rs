@@ -74,6 +74,22 @@ pub enum SolarSpectrum {
         #[serde(default = "one")]
         scale: f64,
     },
+    /// A star as a black body of `temperature_k` (Planck's law), scaled to
+    /// `irradiance_550nm_w_m2_nm` at 550 nm: another sun of a space scene (a binary star).
+    Blackbody { temperature_k: f64, irradiance_550nm_w_m2_nm: f64 },
+}
+
+/// The temperatures a black-body sun may have: the coolest red dwarfs to hot blue stars.
+/// units: K.
+pub const BLACKBODY_TEMPERATURE_RANGE_K: (f64, f64) = (1_000.0, 50_000.0);
+
+/// Planck's spectral radiance B_λ(T) up to its constant 2hc², at `lambda_nm`: λ⁻⁵ /
+/// (exp(hc/λkT) − 1), λ in m. Only ratios of it are used.
+fn planck_shape(lambda_nm: f64, temperature_k: f64) -> f64 {
+    // hc/k, the second radiation constant. units: m K (CODATA 2018).
+    const C2_M_K: f64 = 1.438_776_877e-2;
+    let lambda_m = lambda_nm * 1e-9;
+    lambda_m.powi(-5) / (C2_M_K / (lambda_m * temperature_k)).exp_m1()
 }
 
 fn one() -> f64 {
@@ -84,6 +100,28 @@ impl SolarSpectrum {
     pub fn irradiance(&self, lambda_nm: f64) -> f64 {
         match *self {
             SolarSpectrum::AstmG173 { scale } => scale * tables().solar_irradiance(lambda_nm),
+            SolarSpectrum::Blackbody { temperature_k, irradiance_550nm_w_m2_nm } => {
+                irradiance_550nm_w_m2_nm * planck_shape(lambda_nm, temperature_k) / planck_shape(550.0, temperature_k)
+            }
+        }
+    }
+
+    /// Refuse values outside the spectrum's domain, naming the field under `field`.
+    pub fn validate(&self, field: &str) -> Result<(), Error> {
+        match *self {
+            SolarSpectrum::AstmG173 { scale } if !(scale >= 0.0 && scale.is_finite()) => {
+                Err(Error::invalid(format!("{field}.scale"), scale, "a factor ≥ 0"))
+            }
+            SolarSpectrum::Blackbody { temperature_k, .. }
+                if !(BLACKBODY_TEMPERATURE_RANGE_K.0..=BLACKBODY_TEMPERATURE_RANGE_K.1).contains(&temperature_k) =>
+            {
+                let (lo, hi) = BLACKBODY_TEMPERATURE_RANGE_K;
+                Err(Error::invalid(format!("{field}.temperature_k"), temperature_k, format!("{lo} to {hi} K")))
+            }
+            SolarSpectrum::Blackbody { irradiance_550nm_w_m2_nm: e, .. } if !(e >= 0.0 && e.is_finite()) => {
+                Err(Error::invalid(format!("{field}.irradiance_550nm_w_m2_nm"), e, "an irradiance ≥ 0"))
+            }
+            _ => Ok(()),
         }
     }
 }
@@ -297,6 +335,21 @@ pub fn channel_interpolation(channels_nm: [f64; 3], values: Spectrum, wavelength
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_black_body_peaks_where_wien_says_and_is_scaled_at_550_nm() {
+        // Wien's displacement law: B_λ peaks at b/T, b = 2.897 771 955 mm K (CODATA 2018).
+        for t in [3000.0, 4000.0, 5772.0] {
+            let s = SolarSpectrum::Blackbody { temperature_k: t, irradiance_550nm_w_m2_nm: 1.5 };
+            let peak = (300..1200).map(|l| l as f64).max_by(|a, b| s.irradiance(*a).total_cmp(&s.irradiance(*b)));
+            let wien = 2.897_771_955e6 / t;
+            // The 1 nm grid.
+            assert!((peak.unwrap() - wien).abs() <= 1.0, "{t} K: peak {peak:?}, Wien {wien}");
+            assert!((s.irradiance(550.0) - 1.5).abs() < 1e-12);
+        }
+        let cold = SolarSpectrum::Blackbody { temperature_k: 500.0, irradiance_550nm_w_m2_nm: 1.0 };
+        assert!(cold.validate("suns[1].spectrum").unwrap_err().to_string().contains("suns[1].spectrum.temperature_k"));
+    }
 
     #[test]
     fn channel_values_are_interpolated_in_wavelength() {

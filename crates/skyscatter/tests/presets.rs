@@ -168,3 +168,29 @@ fn mars_co2_rayleigh_coefficient_is_its_molecule_density_times_its_cross_section
     let tau = a.constituents[1].optical_depth_550nm(a.thickness(), scene.wavelengths_nm);
     assert!((tau - 0.5).abs() < 1e-9, "{tau}");
 }
+
+#[test]
+fn a_black_body_sun_s_channels_are_its_spectrum_at_the_scene_s_wavelengths() {
+    // A sun's `irradiance` (what RGB pictures use) and its `spectrum` (what spectral ones use)
+    // are one light: a black-body sun's channels are its Planck spectrum at the channel
+    // wavelengths, to the 5 significant digits they are written with. (The ASTM G-173 suns'
+    // channels are Bruneton's binned values, which the spectral table does not reproduce.)
+    let mut checked = 0;
+    for name in presets::names() {
+        let scene = presets::scene(name).unwrap();
+        for (i, sun) in scene.suns.iter().enumerate() {
+            let Some(spectrum @ skyscatter::spectrum::SolarSpectrum::Blackbody { .. }) = &sun.spectrum else {
+                continue;
+            };
+            for (c, &lambda) in scene.wavelengths_nm.iter().enumerate() {
+                let (given, expected) = (sun.irradiance[c], spectrum.irradiance(lambda));
+                assert!(
+                    (given - expected).abs() <= 2e-5 * expected,
+                    "{name}: suns[{i}] at {lambda} nm: {given} against its spectrum's {expected}"
+                );
+            }
+            checked += 1;
+        }
+    }
+    assert!(checked > 0, "no preset has a black-body sun");
+}
