@@ -13,6 +13,7 @@ use serde_json::{Map, Value};
 use skyscatter::density::DensityProfile;
 use skyscatter::phase::PhaseFunction;
 use skyscatter::scene::apply_override;
+use skyscatter::solar_position::{add_the_moon, sun_elevation_azimuth};
 use skyscatter::spectrum::{spectral_scene, SolarSpectrum, SpectralModel, SpectralSampling};
 use skyscatter::units::Spectrum;
 use skyscatter::{presets, Error, Scene};
@@ -30,6 +31,8 @@ pub enum Widget {
     Colour,
     /// One of `options`.
     Choice { options: Vec<&'static str> },
+    /// A date and a time of day, UTC, as RFC 3339 (`2026-12-24T22:00:00Z`); empty for none.
+    DateTime,
 }
 
 /// One control as the page builds it: its key in the state and the URL, where it is shown, its
@@ -114,6 +117,24 @@ pub fn controls(preset: &str) -> Result<Vec<Control>, Error> {
         sun_note,
     );
     push("sun_az", "Sun", "Azimuth", "deg", range(0.0, 360.0), sun.azimuth_deg.into(), roles.sun_by_angles, sun_note);
+    let dated = if roles.sun_by_angles {
+        "places the Sun (in place of the angles above) and, on Earth, that date's Moon, as `--time` does"
+    } else {
+        no_sun_angles
+    };
+    push("time", "Sun", "Date and time (UTC)", "", Widget::DateTime, "".into(), roles.sun_by_angles, dated);
+    let place = if roles.sun_by_angles { "where the date and time are seen from" } else { no_sun_angles };
+    push(
+        "latitude",
+        "Sun",
+        "Latitude",
+        "deg N",
+        range(-90.0, 90.0),
+        DEFAULT_LATITUDE_DEG.into(),
+        roles.sun_by_angles,
+        place,
+    );
+    push("longitude", "Sun", "Longitude", "deg E", range(-180.0, 180.0), 0.0.into(), roles.sun_by_angles, place);
     push(
         "sun_irr",
         "Sun",
@@ -415,11 +436,14 @@ pub fn overrides(state: &Map<String, Value>) -> Result<Vec<(String, String)>, Er
     let mut set = |path: String, value: String| out.push((path, value));
 
     let sun = &scene.suns[0];
-    if let Some(v) = number(state, "sun_el")? {
-        set("suns[0].elevation_deg".into(), toml_f64(v));
-    }
-    if let Some(v) = number(state, "sun_az")? {
-        set("suns[0].azimuth_deg".into(), toml_f64(v));
+    // A date places the sun instead (`dated_place`, after these overrides, as on the command line).
+    if dated_place(state)?.is_none() {
+        if let Some(v) = number(state, "sun_el")? {
+            set("suns[0].elevation_deg".into(), toml_f64(v));
+        }
+        if let Some(v) = number(state, "sun_az")? {
+            set("suns[0].azimuth_deg".into(), toml_f64(v));
+        }
     }
     if state.contains_key("sun_irr") || state.contains_key("sun_color") {
         let level = number(state, "sun_irr")?.unwrap_or_else(|| mean(sun.irradiance));
@@ -523,6 +547,13 @@ pub fn scene(state: &Map<String, Value>, width: u32, height: u32) -> Result<Scen
         apply_override(&mut doc, &format!("{path}={value}"))?;
     }
     let mut scene = Scene::from_value(doc, &format!("preset {preset}"))?;
+    if let Some((time, latitude, longitude)) = dated_place(state)? {
+        // As `--time --latitude --longitude`: the sun's angles, and on Earth that date's Moon.
+        let (elevation, azimuth) = sun_elevation_azimuth(time, latitude, longitude)?;
+        let sun = scene.suns.first_mut().ok_or_else(|| Error::invalid("suns", "[]", "at least one sun"))?;
+        (sun.elevation_deg, sun.azimuth_deg) = (elevation, azimuth);
+        add_the_moon(&mut scene, time, latitude, longitude)?;
+    }
     scene.camera.width = width.max(1);
     scene.camera.height = height.max(1);
     scene.validate()?;
@@ -605,7 +636,29 @@ pub fn command_line(state: &Map<String, Value>, width: u32, height: u32) -> Resu
         // Single quotes keep the shell away from brackets and double quotes.
         line.push_str(&format!(" --set '{arg}'"));
     }
+    if let Some((time, latitude, longitude)) = dated_place(state)? {
+        line.push_str(&format!(" --time {time} --latitude {latitude} --longitude {longitude}"));
+    }
     Ok(line)
+}
+
+/// The latitude of the date-and-time control before it is moved (and of the page's Play without
+/// a date): 40° N. units: deg.
+pub const DEFAULT_LATITUDE_DEG: f64 = 40.0;
+
+/// The date and place a state sets (`time`, `latitude`, `longitude`), or `None` without a time.
+/// The time is checked as `--time` checks it.
+fn dated_place(state: &Map<String, Value>) -> Result<Option<(&str, f64, f64)>, Error> {
+    let time = match state.get("time") {
+        None | Some(Value::Null) => return Ok(None),
+        Some(Value::String(t)) if t.trim().is_empty() => return Ok(None),
+        Some(Value::String(t)) => t.trim(),
+        Some(v) => return Err(Error::invalid("time", v, "a date and time, RFC 3339")),
+    };
+    skyscatter::ephemeris::Instant::parse(time, "time")?;
+    let latitude = number(state, "latitude")?.unwrap_or(DEFAULT_LATITUDE_DEG);
+    let longitude = number(state, "longitude")?.unwrap_or(0.0);
+    Ok(Some((time, latitude, longitude)))
 }
 
 /// Elevation and compass azimuth (deg) of the ray through pixel `(x, y)` (pixels from the top
@@ -803,6 +856,40 @@ mod tests {
         // Out of the scene's range: the core's validation names the scene field.
         let e = scene(&state(r#"{"sun_el": 100}"#), 8, 8).unwrap_err().to_string();
         assert!(e.contains("suns[0].elevation_deg"), "{e}");
+    }
+
+    #[test]
+    fn a_date_and_a_place_put_the_sun_and_the_moon_where_the_command_line_does() {
+        let dated = |time: &str| {
+            state(&format!(
+                r#"{{"preset": "earth", "time": "{time}", "latitude": 48.85, "longitude": 2.35, "sun_el": 5}}"#
+            ))
+        };
+        let s = dated("2026-12-24T22:00:00Z");
+        let placed = scene(&s, 64, 36).unwrap();
+        // The date wins over the angles, as on the command line (`apply_place`).
+        let (elevation, azimuth) = sun_elevation_azimuth("2026-12-24T22:00:00Z", 48.85, 2.35).unwrap();
+        assert_eq!((placed.suns[0].elevation_deg, placed.suns[0].azimuth_deg), (elevation, azimuth));
+        assert_eq!(placed.bodies.iter().map(|b| b.name.as_str()).collect::<Vec<_>>(), ["earth", "moon"]);
+        let line = command_line(&s, 64, 36).unwrap();
+        assert!(line.ends_with(" --time 2026-12-24T22:00:00Z --latitude 48.85 --longitude 2.35"), "{line}");
+        assert!(!line.contains("elevation_deg"), "{line}");
+        // From noon to midnight the Moon stays a light and the frame stays on the LUT path (no
+        // switch of integrator between two frames of Play: no pop).
+        for half_hours in 0..=24 {
+            let time = format!("2026-12-24T{:02}:{:02}:00Z", 12 + half_hours / 2, 30 * (half_hours % 2));
+            let time = if half_hours == 24 { "2026-12-25T00:00:00Z".to_string() } else { time };
+            let night = scene(&dated(&time), 64, 36).unwrap();
+            let lights = skyscatter::lit_bodies::scene_lights(&night);
+            assert!(lights.iter().any(|l| l.emitter == Some(1)), "{time}: the Moon is not a light");
+            let camera = skyscatter::render::CameraRig::from_scene(&night).position;
+            assert!(skyscatter_gpu::renderer::lut_path_applies(&night, &lights, camera), "{time}: not the LUT path");
+        }
+        let e = scene(&state(r#"{"preset": "earth", "time": "noon"}"#), 8, 8).unwrap_err().to_string();
+        assert!(e.contains("time") && e.contains("RFC 3339"), "{e}");
+        // An empty time is no date: the angles place the sun.
+        let s = state(r#"{"preset": "earth", "time": "", "sun_el": 33}"#);
+        assert_eq!(scene(&s, 8, 8).unwrap().suns[0].elevation_deg, 33.0);
     }
 
     #[test]

@@ -190,6 +190,32 @@ test('play animates the time of day and pause stops it', async () => {
   assert.equal(await control('sun_el'), stopped);
 });
 
+test('a date and a place drive the sun and the Moon, and Play runs the date', async () => {
+  await page.locator('#preset').selectOption('earth');
+  // Christmas Eve 2026, 22:00 UTC, Paris: night, a Moon 13° from full 50° up.
+  await setNumber('latitude', 48.85);
+  await setNumber('longitude', 2.35);
+  const field = page.locator('[data-key="time"] input');
+  await field.fill('2026-12-24T22:00');
+  await field.dispatchEvent('change');
+  assert.equal((await page.evaluate(() => window.skyscatter.state())).time, '2026-12-24T22:00:00Z');
+  assert.match(page.url(), /time=2026-12-24T22%3A00%3A00Z/);
+  await picture();
+  assert.equal(await status(), '');
+  // The command line that renders the same scene, Moon and all.
+  assert.match(await page.locator('#command').textContent(),
+    /--time 2026-12-24T22:00:00Z --latitude 48.85 --longitude 2.35/);
+  // Play runs the date itself, at an hour per second.
+  await page.locator('#play').click();
+  await page.waitForFunction(
+    () => Date.parse(window.skyscatter.state().time) > Date.parse('2026-12-24T22:30:00Z'), null, { timeout: 30_000 });
+  await page.locator('#play').click();
+  // An empty field is no date: the angles place the sun again.
+  await field.fill('');
+  await field.dispatchEvent('change');
+  assert.equal('time' in await page.evaluate(() => window.skyscatter.state()), false);
+});
+
 test('the screenshot button downloads the picture as a PNG', async () => {
   const [download] = await Promise.all([page.waitForEvent('download'), page.locator('#screenshot').click()]);
   assert.match(download.suggestedFilename(), /^skyscatter-earth\.png$/);

@@ -90,6 +90,8 @@ function showControl(c) {
   if (c.kind === 'range') {
     row.querySelector('input[type=range]').value = toPosition(c, v);
     row.querySelector('input[type=number]').value = round(v);
+  } else if (c.kind === 'date-time') {
+    row.querySelector('input').value = v ? utcMinutes(v) : '';
   } else {
     const input = row.querySelector('input, select');
     // A link may carry a choice the list does not offer (any number of wavelengths): show it.
@@ -134,6 +136,12 @@ function buildPanel() {
           const unit = Object.assign(document.createElement('span'), { className: 'unit', textContent: c.unit });
           row.append(unit);
         }
+      } else if (c.kind === 'date-time') {
+        // The browser's date-time field, read as UTC; the state holds RFC 3339.
+        const input = Object.assign(document.createElement('input'),
+          { type: 'datetime-local', step: 60, name: c.key, disabled: !c.enabled });
+        input.addEventListener('change', () => setControl(c.key, input.value ? `${input.value}:00Z` : ''));
+        row.append(input);
       } else if (c.kind === 'colour') {
         const input = Object.assign(document.createElement('input'),
           { type: 'color', name: c.key, disabled: !c.enabled });
@@ -197,7 +205,19 @@ async function drawFrame() {
   return ms;
 }
 
-// The time-of-day animation: a day at 40° N at an equinox, an hour per second.
+// A date-time field's value (YYYY-MM-DDTHH:MM, UTC) for an RFC 3339 time; the text as given
+// where it does not parse (the status line shows why).
+function utcMinutes(time) {
+  const ms = Date.parse(time);
+  return Number.isFinite(ms) ? new Date(ms).toISOString().slice(0, 16) : time;
+}
+// RFC 3339 in UTC to the second, as the state keeps it.
+function rfc3339(ms) {
+  return new Date(ms).toISOString().replace(/\.\d{3}Z$/, 'Z');
+}
+
+// The time-of-day animation: with a date, the date itself (sun and Moon from the ephemeris) at
+// the rate chosen beside Play; without, a day at 40° N at an equinox, an hour per second.
 const LATITUDE = 40 * Math.PI / 180;
 function sunAt(hour) {
   const H = (hour - 12) * 15 * Math.PI / 180;
@@ -224,7 +244,11 @@ function loop(time) {
   const dt = lastTime ? Math.min(0.1, (time - lastTime) / 1000) : 0;
   lastTime = time;
   fitCanvas();
-  if (playing) {
+  if (playing && valueOf('time')) {
+    const hoursPerSecond = Number($('play-rate').value);
+    const ms = Date.parse(valueOf('time'));
+    if (Number.isFinite(ms)) setControl('time', rfc3339(ms + dt * hoursPerSecond * 3600e3));
+  } else if (playing) {
     playHour = (playHour + dt) % 24;
     const [el, az] = sunAt(playHour);
     setControl('sun_el', Math.max(-30, el));
