@@ -24,8 +24,9 @@ pub use skyscatter::transmittance::LIGHT_PATH_SEGMENTS;
 
 /// The most bodies a GPU scene may have (each body's tables are one layer of the LUT arrays).
 pub const MAX_BODIES: usize = 4;
-/// The most suns a GPU scene may have.
-pub const MAX_LIGHTS: usize = 2;
+/// The most lights a GPU scene may have: suns and lit bodies (a binary star and its planet's
+/// Moon). Each costs a row of per-ray phase values in every march (`atmosphere.wgsl`).
+pub const MAX_LIGHTS: usize = 3;
 
 /// Workgroup side of the 2-D passes (8 × 8 = 64 invocations: two warps, one wavefront).
 pub const WORKGROUP_SIZE_2D: u32 = 8;

@@ -179,6 +179,17 @@ fn binary_sunset() {
     check("binary-sunset", &s, Path::Lut);
 }
 
+/// Three lights, as many as the GPU takes (`MAX_LIGHTS`): the binary sunset with a dated Moon
+/// (a full Moon 50° up, 13° from opposition), looking at the Moon's side of the sky.
+#[test]
+fn three_lights() {
+    let mut s = scene("binary-sunset", 160, 90);
+    assert!(skyscatter::solar_position::add_the_moon(&mut s, "2026-12-24T22:00:00Z", 48.85, 2.35).unwrap());
+    assert_eq!(skyscatter::lit_bodies::scene_lights(&s).len(), skyscatter_gpu::constants::MAX_LIGHTS);
+    s.camera.view_azimuth_deg = 180.0;
+    check("three-lights", &s, Path::Lut);
+}
+
 /// The ray-march path on a scene the LUT path would take: the two GPU paths agree with the same
 /// reference.
 #[test]
