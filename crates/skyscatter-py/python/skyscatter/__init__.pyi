@@ -87,7 +87,10 @@ class Scene:
         """Place the first sun by elevation above the observer's horizon and compass azimuth
         (degrees, clockwise from north; the default 180 is south), or by a date and a place:
         `time` in RFC 3339 (`"2024-06-21T12:00:00+02:00"`), `latitude` in degrees north (-90 to
-        90), `longitude` in degrees east (-180 to 180). Replaces a `direction`/`position_m`."""
+        90), `longitude` in degrees east (-180 to 180). Replaces a `direction`/`position_m`. A
+        date and a place also put that date's Moon into an Earth scene without a Moon of its own
+        (unless `observer.moon` is false), as a body and so as a light, as `--time` does; a later
+        date moves it."""
     def set_aerosol_optical_depth(self, tau: float) -> None:
         """The vertical optical depth at 550 nm of the scene's aerosol, 0-100 (`earth`: 0.1, a
         clear day), keeping its single-scattering albedo, phase and Angstrom exponent: the CLI's
