@@ -25,6 +25,17 @@ BOUND_S = 5.0
 DELAY_S = 1.5
 
 
+@pytest.fixture(autouse=True)
+def terminal_sigint():
+    """SIGINT as a terminal's Python has it. A background job of a non-interactive shell starts
+    with SIGINT ignored, and Python then installs no KeyboardInterrupt handler (and
+    `interrupt_main` does nothing): these tests set the handler a terminal gives, and restore
+    what they found."""
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, before)
+
+
 def interrupt_after(delay, send):
     sent = {}
 
