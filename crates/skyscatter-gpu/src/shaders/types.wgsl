@@ -128,7 +128,7 @@ struct Camera {
 
 /// The sky-view LUT's frame (`render::SkyView`): the camera's local zenith (w = r), the sun's
 /// horizontal direction and the direction 90° from it.
-/// `ApparentDisc` (refraction.rs): light 0's disc as the sky-view camera sees it. centre.xyz:
+/// `ApparentDisc` (refraction.rs): a light's disc as the sky-view camera sees it. centre.xyz:
 /// where its centre is seen, centre.w: sin α; vertical.xyz: toward the zenith, perpendicular
 /// to the centre, vertical.w: the stretch 1 + δ′; centre_radiance.xyz: I(1), centre_radiance.w:
 /// the squared chord from the centre beyond which no direction sees the disc.
