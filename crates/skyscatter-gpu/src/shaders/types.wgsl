@@ -126,8 +126,9 @@ struct Camera {
     pad1: u32,
 }
 
-/// The sky-view LUT's frame (`render::SkyView`): the camera's local zenith (w = r), the sun's
-/// horizontal direction and the direction 90° from it.
+/// The sky-view LUT's frame (`render::SkyView`): the camera's local zenith (w = r), the
+/// reference light's horizontal direction and up × that (w: 1 for a full-azimuth table), and
+/// each light's disc.
 /// `ApparentDisc` (refraction.rs): a light's disc as the sky-view camera sees it. centre.xyz:
 /// where its centre is seen, centre.w: sin α; vertical.xyz: toward the zenith, perpendicular
 /// to the centre, vertical.w: the stretch 1 + δ′; centre_radiance.xyz: I(1), centre_radiance.w:
