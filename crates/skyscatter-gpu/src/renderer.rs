@@ -673,7 +673,7 @@ impl SkyRenderer {
         let frame = Frame {
             uniforms,
             path,
-            shape: SceneShape::of(scene, rig.model),
+            shape: SceneShape::of(scene, lights.len(), rig.model),
             sunlight,
             scattering_orders: scene_scattering_orders(scene),
         };
@@ -792,7 +792,7 @@ impl SkyRenderer {
         let rig = CameraRig::from_scene(scene);
         let mut uniforms = scene_uniforms(scene, &rig, lights, DVec3::ZERO, self.depth);
         uniforms.ray_count = ray_count;
-        let shape = SceneShape::of(scene, rig.model);
+        let shape = SceneShape::of(scene, lights.len(), rig.model);
         self.queue.write_buffer(&self.scene_buffer, 0, bytemuck::bytes_of(&uniforms));
         self.frame = Some(Frame {
             uniforms,

@@ -25,6 +25,8 @@ use skyscatter::scene::{CameraModel, MultipleScatteringMode, Scene};
 pub struct SceneShape {
     /// More than one body: light can cross other bodies (`filter_light_through_atmospheres`).
     pub several_bodies: bool,
+    /// More than one light: the per-pixel pass tests more than one disc (`sky_view.wgsl`).
+    pub several_lights: bool,
     /// Some shaded point may need more than its atmosphere's table for its sunlight (the
     /// transmittance LUT, or with refraction the traced refraction table inside the shell): the
     /// planet may block the sun (shadow, penumbra), the point may be outside the shell, or the
@@ -40,13 +42,15 @@ impl SceneShape {
     /// The general shape: every feature compiled in. The WGSL defaults are these values.
     pub const GENERAL: SceneShape = SceneShape {
         several_bodies: true,
+        several_lights: true,
         exact_light_paths: true,
         multiple_scattering: MULTIPLE_SCATTERING_LUT,
         camera_model: CAMERA_PERSPECTIVE,
     };
 
-    /// The shape of `scene` seen through a `camera` camera, with every light path compiled in.
-    pub fn of(scene: &Scene, camera: CameraModel) -> SceneShape {
+    /// The shape of `scene` lit by `lights` lights, seen through a `camera` camera, with every
+    /// light path compiled in.
+    pub fn of(scene: &Scene, lights: usize, camera: CameraModel) -> SceneShape {
         let multiple_scattering = match scene.render.multiple_scattering {
             MultipleScatteringMode::None => MULTIPLE_SCATTERING_NONE,
             MultipleScatteringMode::Approx => MULTIPLE_SCATTERING_APPROX,
@@ -60,6 +64,7 @@ impl SceneShape {
         };
         SceneShape {
             several_bodies: scene.bodies.len() > 1,
+            several_lights: lights > 1,
             exact_light_paths: true,
             multiple_scattering,
             camera_model,
@@ -78,9 +83,10 @@ impl SceneShape {
     }
 
     /// The pipeline constants, by their WGSL names.
-    pub fn constants(&self) -> [(&'static str, f64); 4] {
+    pub fn constants(&self) -> [(&'static str, f64); 5] {
         [
             ("SEVERAL_BODIES", f64::from(u8::from(self.several_bodies))),
+            ("SEVERAL_LIGHTS", f64::from(u8::from(self.several_lights))),
             ("EXACT_LIGHT_PATHS", f64::from(u8::from(self.exact_light_paths))),
             ("MULTIPLE_SCATTERING_MODE", f64::from(self.multiple_scattering)),
             ("CAMERA_MODEL", f64::from(self.camera_model)),
@@ -94,10 +100,11 @@ impl SceneShape {
         format!(
             "// Scene shape (skyscatter-gpu shape.rs), set per pipeline: defaults are the general shape.\n\
              override SEVERAL_BODIES: bool = {};\n\
+             override SEVERAL_LIGHTS: bool = {};\n\
              override EXACT_LIGHT_PATHS: bool = {};\n\
              override MULTIPLE_SCATTERING_MODE: u32 = {}u;\n\
              override CAMERA_MODEL: u32 = {}u;\n",
-            g.several_bodies, g.exact_light_paths, g.multiple_scattering, g.camera_model
+            g.several_bodies, g.several_lights, g.exact_light_paths, g.multiple_scattering, g.camera_model
         )
     }
 }

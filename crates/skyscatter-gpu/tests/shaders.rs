@@ -146,7 +146,16 @@ fn every_pass_translates_to_spirv_msl_and_hlsl_in_every_specialisation() {
         for exact_light_paths in [false, true] {
             for multiple_scattering in [MULTIPLE_SCATTERING_NONE, MULTIPLE_SCATTERING_APPROX, MULTIPLE_SCATTERING_LUT] {
                 for camera_model in [CAMERA_PERSPECTIVE, CAMERA_FISHEYE, CAMERA_EQUIRECT] {
-                    shapes.push(SceneShape { several_bodies, exact_light_paths, multiple_scattering, camera_model });
+                    // Both values of `several_lights` without doubling the shapes: it takes
+                    // each across the bodies × light-paths pairs.
+                    let several_lights = several_bodies ^ exact_light_paths;
+                    shapes.push(SceneShape {
+                        several_bodies,
+                        several_lights,
+                        exact_light_paths,
+                        multiple_scattering,
+                        camera_model,
+                    });
                 }
             }
         }

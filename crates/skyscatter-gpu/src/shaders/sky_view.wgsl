@@ -26,12 +26,10 @@ fn sky_view_radiance(dir: Direction) -> Spectrum {
     let up = scene.sky_view.up.xyz;
     let r = scene.sky_view.up.w;
     let mu = dot(dir, up);
-    if (ray_intersects_ground(scene.bodies[0].atmosphere.bottom_radius, r, mu)) {
-        return l;
-    }
-    // Other bodies only where the scene has them (a pipeline constant): a uniform branch that
-    // a single-body frame's pipeline does not contain.
-    if (SEVERAL_BODIES && scene.body_count > 1u) {
+    let sky = !ray_intersects_ground(scene.bodies[0].atmosphere.bottom_radius, r, mu);
+    // Other bodies only where the scene has them (a pipeline constant): a single-body frame's
+    // pipeline does not contain this block.
+    if (SEVERAL_BODIES && scene.body_count > 1u && sky) {
         var hit_t = 3.0e38;
         var hit_body = MAX_BODIES;
         for (var i = 1u; i < scene.body_count; i++) {
@@ -45,15 +43,28 @@ fn sky_view_radiance(dir: Direction) -> Spectrum {
             return l + transmittance_to_top(0u, r, mu) * surface_radiance(hit_body, dir * hit_t, -dir);
         }
     }
-    if (scene.sun_disc == 0u) {
-        return l;
-    }
     // Only near a disc: a branch every lane of a SIMD group skips costs nothing, and away from
-    // the suns all do (the transmittance and the disc are two thirds of a pixel's cost).
-    for (var k = 0u; k < scene.light_count; k++) {
-        let to_disc = dir - scene.sky_view.discs[k].centre.xyz;
-        if (dot(to_disc, to_disc) < scene.sky_view.discs[k].centre_radiance.w) {
-            l += transmittance_to_top(0u, r, mu) * sky_view_disc_radiance(k, dir);
+    // the suns all do (the transmittance and the disc are two thirds of a pixel's cost). The
+    // whole test sits in the condition, not behind early returns, which software GPUs run
+    // masked. Unrolled over MAX_LIGHTS (3) with literal indices, the second and third discs
+    // only in a several-light pipeline (a pipeline constant): software GPUs ran a loop over the
+    // lights, and the blocks of lights a frame does not have, for every pixel (SwiftShader's
+    // frame at 1280×720: 201 ms against 119 ms).
+    let draw = sky && scene.sun_disc != 0u;
+    let c0 = dir - scene.sky_view.discs[0].centre.xyz;
+    if (draw && dot(c0, c0) < scene.sky_view.discs[0].centre_radiance.w) {
+        l += transmittance_to_top(0u, r, mu) * sky_view_disc_radiance(0u, dir);
+    }
+    if (SEVERAL_LIGHTS && scene.light_count > 1u) {
+        let c1 = dir - scene.sky_view.discs[1].centre.xyz;
+        if (draw && dot(c1, c1) < scene.sky_view.discs[1].centre_radiance.w) {
+            l += transmittance_to_top(0u, r, mu) * sky_view_disc_radiance(1u, dir);
+        }
+    }
+    if (SEVERAL_LIGHTS && scene.light_count > 2u) {
+        let c2 = dir - scene.sky_view.discs[2].centre.xyz;
+        if (draw && dot(c2, c2) < scene.sky_view.discs[2].centre_radiance.w) {
+            l += transmittance_to_top(0u, r, mu) * sky_view_disc_radiance(2u, dir);
         }
     }
     return l;
