@@ -7,7 +7,7 @@ use skyscatter::presets::DEFAULT_PRESET;
 use skyscatter::reference::ReferenceSettings;
 use skyscatter::render::{CameraRig, Renderer, RowSource, SpectralRenderer, ToneMap};
 use skyscatter::scene::CameraModel;
-use skyscatter::solar_position::{add_the_moon, sun_elevation_azimuth};
+use skyscatter::solar_position::place_by_date;
 use skyscatter::spectrum::{spectral_scene, tables, SpectralSampling, MAX_LUMINOUS_EFFICACY};
 use skyscatter::{Context, Error, Scene};
 use std::time::Instant;
@@ -65,12 +65,11 @@ pub fn apply_place(scene: &mut Scene, a: &PlaceArgs) -> Result<(), Error> {
         scene.camera.look_at_m = None;
         scene.observer.altitude_m = h;
     }
-    let mut sun_angles = (a.sun_elevation, a.sun_azimuth);
     if let (Some(t), Some(lat), Some(lon)) = (&a.time, a.latitude, a.longitude) {
-        let (e, az) = sun_elevation_azimuth(t, lat, lon)?;
-        sun_angles = (Some(e), Some(az));
-        add_the_moon(scene, t, lat, lon)?;
+        // A date wins over the angle flags.
+        return place_by_date(scene, t, lat, lon);
     }
+    let sun_angles = (a.sun_elevation, a.sun_azimuth);
     if sun_angles.0.is_some() || sun_angles.1.is_some() {
         let sun = scene.suns.first_mut().ok_or_else(|| Error::invalid("suns", "[]", "at least one sun"))?;
         sun.direction = None;

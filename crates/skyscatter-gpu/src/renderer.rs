@@ -56,13 +56,7 @@ impl Path {
 /// Whether the LUT path can draw the scene from `camera` (mirrors `SkyView::applies`; `validate_for_gpu`
 /// refuses the reference mode).
 pub fn lut_path_applies(scene: &Scene, lights: &[LightSource], camera: DVec3) -> bool {
-    let Some((planet, others)) = scene.bodies.split_first() else { return false };
-    let Some(atmosphere) = planet.atmosphere.as_ref() else { return false };
-    !lights.is_empty()
-        && (camera - planet.centre_m).length() < atmosphere.top_radius
-        && others.iter().all(|b| {
-            b.atmosphere.is_none() && (b.centre_m - planet.centre_m).length() > atmosphere.top_radius + b.radius_m
-        })
+    skyscatter::render::SkyView::fits(scene, lights, camera)
 }
 
 /// The sky-view table's width in texels for a frame: the full-azimuth width where the frame's
@@ -420,22 +414,11 @@ impl SkyRenderer {
         );
         let multiple_scattering_placeholder =
             table(device, "multiple-scattering placeholder", extent(1, 1, layers), d2, array);
-        let sky_view = table_in(
-            device,
-            "sky-view LUT",
-            // At the full-azimuth width; a half table fills the left half (`sky_view.wgsl`).
-            extent(SkyViewAzimuth::Full.width(SKY_VIEW_LUT_WIDTH), SKY_VIEW_LUT_HEIGHT, 1),
-            d2,
-            wgpu::TextureViewDimension::D2,
-            SKY_VIEW_LUT_FORMAT,
-        );
-        let sky_view_radiance = table(
-            device,
-            "sky-view radiance",
-            extent(SkyViewAzimuth::Full.width(SKY_VIEW_LUT_WIDTH), SKY_VIEW_LUT_HEIGHT, 1),
-            d2,
-            wgpu::TextureViewDimension::D2,
-        );
+        // At the full-azimuth width; a half table fills the left half (`sky_view.wgsl`).
+        let sky_view_size = extent(SkyViewAzimuth::Full.width(SKY_VIEW_LUT_WIDTH), SKY_VIEW_LUT_HEIGHT, 1);
+        let sky_view =
+            table_in(device, "sky-view LUT", sky_view_size, d2, wgpu::TextureViewDimension::D2, SKY_VIEW_LUT_FORMAT);
+        let sky_view_radiance = table(device, "sky-view radiance", sky_view_size, d2, wgpu::TextureViewDimension::D2);
         let linear_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("linear, clamp to edge"),
             mag_filter: wgpu::FilterMode::Linear,

@@ -13,7 +13,7 @@ use serde_json::{Map, Value};
 use skyscatter::density::DensityProfile;
 use skyscatter::phase::PhaseFunction;
 use skyscatter::scene::apply_override;
-use skyscatter::solar_position::{add_the_moon, sun_elevation_azimuth};
+use skyscatter::solar_position::place_by_date;
 use skyscatter::spectrum::{spectral_scene, SolarSpectrum, SpectralModel, SpectralSampling};
 use skyscatter::units::Spectrum;
 use skyscatter::{presets, Error, Scene};
@@ -549,10 +549,7 @@ pub fn scene(state: &Map<String, Value>, width: u32, height: u32) -> Result<Scen
     let mut scene = Scene::from_value(doc, &format!("preset {preset}"))?;
     if let Some((time, latitude, longitude)) = dated_place(state)? {
         // As `--time --latitude --longitude`: the sun's angles, and on Earth that date's Moon.
-        let (elevation, azimuth) = sun_elevation_azimuth(time, latitude, longitude)?;
-        let sun = scene.suns.first_mut().ok_or_else(|| Error::invalid("suns", "[]", "at least one sun"))?;
-        (sun.elevation_deg, sun.azimuth_deg) = (elevation, azimuth);
-        add_the_moon(&mut scene, time, latitude, longitude)?;
+        place_by_date(&mut scene, time, latitude, longitude)?;
     }
     scene.camera.width = width.max(1);
     scene.camera.height = height.max(1);
@@ -868,7 +865,8 @@ mod tests {
         let s = dated("2026-12-24T22:00:00Z");
         let placed = scene(&s, 64, 36).unwrap();
         // The date wins over the angles, as on the command line (`apply_place`).
-        let (elevation, azimuth) = sun_elevation_azimuth("2026-12-24T22:00:00Z", 48.85, 2.35).unwrap();
+        let (elevation, azimuth) =
+            skyscatter::solar_position::sun_elevation_azimuth("2026-12-24T22:00:00Z", 48.85, 2.35).unwrap();
         assert_eq!((placed.suns[0].elevation_deg, placed.suns[0].azimuth_deg), (elevation, azimuth));
         assert_eq!(placed.bodies.iter().map(|b| b.name.as_str()).collect::<Vec<_>>(), ["earth", "moon"]);
         let line = command_line(&s, 64, 36).unwrap();

@@ -113,12 +113,17 @@ impl SkyView {
     /// inside it, every other body is airless and clear of that atmosphere (a view ray meets it
     /// only in space), there is a light, and not the reference mode (which path traces per ray).
     pub fn applies(ctx: &Context, rig: &CameraRig) -> bool {
-        let s = &ctx.scene;
-        let Some((planet, others)) = s.bodies.split_first() else { return false };
+        ctx.scene.render.multiple_scattering != crate::scene::MultipleScatteringMode::Reference
+            && Self::fits(&ctx.scene, &ctx.lights, rig.position)
+    }
+
+    /// The geometry `applies` asks for, which the GPU's LUT path asks for too: a light, the
+    /// camera inside body 0's atmosphere, every other body airless and clear of it.
+    pub fn fits(scene: &Scene, lights: &[crate::scattering::LightSource], camera: Position) -> bool {
+        let Some((planet, others)) = scene.bodies.split_first() else { return false };
         let Some(atmosphere) = planet.atmosphere.as_ref() else { return false };
-        s.render.multiple_scattering != crate::scene::MultipleScatteringMode::Reference
-            && !ctx.lights.is_empty()
-            && (rig.position - planet.centre_m).length() < atmosphere.top_radius
+        !lights.is_empty()
+            && (camera - planet.centre_m).length() < atmosphere.top_radius
             && others.iter().all(|b| {
                 b.atmosphere.is_none() && (b.centre_m - planet.centre_m).length() > atmosphere.top_radius + b.radius_m
             })

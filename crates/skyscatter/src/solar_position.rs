@@ -21,6 +21,18 @@ pub fn sun_elevation_azimuth(time: &str, latitude: f64, longitude: f64) -> Resul
     Ok((sun.elevation_deg, sun.azimuth_deg))
 }
 
+/// What `--time --latitude --longitude` does to `scene`: its first sun at that date's angles
+/// (replacing a direction or a position it had), and that date's Moon (`add_the_moon`).
+pub fn place_by_date(scene: &mut Scene, time: &str, latitude: f64, longitude: f64) -> Result<(), Error> {
+    let (elevation, azimuth) = sun_elevation_azimuth(time, latitude, longitude)?;
+    let sun = scene.suns.first_mut().ok_or_else(|| Error::invalid("suns", "[]", "at least one sun"))?;
+    sun.direction = None;
+    sun.position_m = None;
+    (sun.elevation_deg, sun.azimuth_deg) = (elevation, azimuth);
+    add_the_moon(scene, time, latitude, longitude)?;
+    Ok(())
+}
+
 /// Put the Moon of `time` seen from `latitude`, `longitude` into `scene`, where the observer
 /// stands on a body named `earth`, the scene has no body named `moon` of its own, and
 /// `observer.moon` is on: at its topocentric place (parallax included) and distance, with the
