@@ -2,6 +2,9 @@
 //! of them re-exported from the core) are written into a WGSL `const` block that every shader
 //! begins with (`wgsl_constants`). No shader spells one of these numbers itself.
 
+pub use skyscatter::bodies::{
+    SHADOW_SPREAD_BIN_SHARES, SHADOW_SPREAD_DEPTH_SHARE, SHADOW_SPREAD_OFFSETS, SHADOW_SPREAD_SEGMENTS,
+};
 pub use skyscatter::geometry::SURFACE_TOLERANCE;
 pub use skyscatter::lut::{
     GROUND_IRRADIANCE_SIZE, MULTIPLE_SCATTERING_LUT_HEIGHT, MULTIPLE_SCATTERING_LUT_WIDTH, SKY_VIEW_LUT_HEIGHT,
@@ -105,6 +108,8 @@ pub fn shared_constants() -> Vec<(&'static str, WgslValue)> {
         ("DIPOLE_RATIO_BOUND", F32(DIPOLE_RATIO_BOUND as f32)),
         ("QUADRUPOLE_RATIO_BOUND", F32(QUADRUPOLE_RATIO_BOUND as f32)),
         ("LIGHT_PATH_SEGMENTS", u(LIGHT_PATH_SEGMENTS)),
+        ("SHADOW_SPREAD_SEGMENTS", u(SHADOW_SPREAD_SEGMENTS)),
+        ("SHADOW_SPREAD_DEPTH_SHARE", F32(SHADOW_SPREAD_DEPTH_SHARE as f32)),
         ("SKY_VIEW_STEPS", u(SKY_VIEW_STEPS)),
         ("MAX_CONSTITUENTS", u(MAX_CONSTITUENTS)),
         ("MAX_BODIES", u(MAX_BODIES)),
@@ -188,5 +193,10 @@ pub fn shared_arrays() -> Vec<(&'static str, Vec<Vec<f64>>)> {
         ("GAUSS_LEGENDRE_8", pairs(&GAUSS_LEGENDRE_8)),
         ("GAUSS_LEGENDRE_16", pairs(&GAUSS_LEGENDRE_16)),
         ("CHORD_INTEGRALS", CHORD_INTEGRALS.iter().map(|&b| vec![b]).collect()),
+        // (offset in ℓ, bin share) of each node of `bodies::ShadowSpread`.
+        (
+            "SHADOW_SPREAD_NODES",
+            SHADOW_SPREAD_OFFSETS.iter().zip(&SHADOW_SPREAD_BIN_SHARES).map(|(&x, &w)| vec![x, w]).collect(),
+        ),
     ]
 }

@@ -272,7 +272,8 @@ fn atmosphere(a: &skyscatter::atmosphere::Atmosphere) -> Atmosphere {
         pad1: 0.0,
         pad2: 0.0,
     };
-    out.vertical_scattering_optical_depth = v4(a.vertical_scattering_optical_depth(), 0.0);
+    out.vertical_scattering_optical_depth =
+        v4(a.vertical_scattering_optical_depth(), a.mean_scattering_height() as f32);
     for (slot, c) in out.constituents.iter_mut().zip(&a.constituents) {
         *slot = Constituent {
             density: density_profile(&c.density),

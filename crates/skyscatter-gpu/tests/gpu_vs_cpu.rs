@@ -281,3 +281,20 @@ fn the_atmosphere_tables_follow_the_bodies() {
     assert_eq!(again, changed);
     assert_ne!(first, changed);
 }
+
+/// Totality (`solar-eclipse`) all round: the Moon's shadow on the sky-view table, the multiply
+/// scattered light spread into the umbra from outside it (`ShadowSpread`), the horizon's glow.
+#[test]
+fn solar_eclipse() {
+    let s = scene("solar-eclipse", 128, 64);
+    check("solar-eclipse", &s, Path::Lut);
+}
+
+/// The same on the ray-march path, which evaluates the spread kernel at every step of every
+/// pixel's ray.
+#[test]
+fn solar_eclipse_march() {
+    let mut s = scene("solar-eclipse", 128, 64);
+    s.render.path = RenderPath::March;
+    check("solar-eclipse-march", &s, Path::RayMarch);
+}

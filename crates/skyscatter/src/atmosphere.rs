@@ -311,6 +311,32 @@ impl Atmosphere {
         self.constituents.iter().map(|c| Self::constituent_scattering(c) * c.density.vertical_column(thickness)).sum()
     }
 
+    /// The σ_s-weighted mean altitude of scattering, ∫ z σ̄_s(z) dz / ∫ σ̄_s(z) dz over the shell
+    /// (σ̄_s the channels' mean): H for an exponential profile of scale height H. It sets the
+    /// reach of the light a point scatters a second time (`bodies::ShadowSpread`). units: m.
+    pub fn mean_scattering_height(&self) -> Length {
+        // Midpoints on a grid fine next to the thinnest profile in use (an aerosol's 1.2 km).
+        const SAMPLES: usize = 4096;
+        let thickness = self.thickness();
+        let dz = thickness / SAMPLES as f64;
+        let (mut moment, mut column) = (0.0, 0.0);
+        for k in 0..SAMPLES {
+            let z = (k as f64 + 0.5) * dz;
+            let sigma_s: f64 = self
+                .constituents
+                .iter()
+                .map(|c| Self::constituent_scattering(c).element_sum() / 3.0 * c.density.density(z, thickness))
+                .sum();
+            moment += z * sigma_s;
+            column += sigma_s;
+        }
+        if column > 0.0 {
+            moment / column
+        } else {
+            0.0
+        }
+    }
+
     /// Each constituent's phase function at ν = cos θ.
     pub fn phase_values(&self, nu: Number) -> Vec<Spectrum> {
         self.constituents.iter().map(|c| c.phase.evaluate(nu)).collect()

@@ -12,7 +12,7 @@ use crate::solar_disc::LimbDarkening;
 use crate::transmittance::{
     atmosphere_light_transmittance, beer_lambert, optical_depth, planet_blocks_ray, LIGHT_PATH_SEGMENTS,
 };
-use crate::units::{Angle, Direction, Position, Spectrum};
+use crate::units::{Angle, Direction, Length, Position, Spectrum, PI};
 
 /// Transmittance of one body (its solid sphere and its atmosphere) for light travelling from the
 /// sun (direction `omega_s`, angular radius `alpha_s`, limb darkening `limb_darkening`) to `x`
@@ -91,9 +91,112 @@ fn blocked_fraction(
     }
     let to_centre = -rel / d;
     let alpha_b = (radius / d).asin();
-    // 2 asin(|a − b|/2): the angle between unit vectors without acos' loss near 1.
-    let theta = 2.0 * (0.5 * (to_centre - omega_s).length()).min(1.0).asin();
-    limb_darkening.covered_fraction(alpha_s, alpha_b, theta)
+    limb_darkening.covered_fraction(alpha_s, alpha_b, angle_between(to_centre, omega_s))
+}
+
+/// 2 asin(|a − b|/2): the angle between unit vectors without acos' loss near 1.
+fn angle_between(a: Direction, b: Direction) -> Angle {
+    2.0 * (0.5 * (a - b).length()).min(1.0).asin()
+}
+
+/// Offsets of `ShadowSpread`'s nodes, in units of its length ℓ: the middle of the near bin
+/// [0, ℓ], then the geometric middles of the bins [4^(k−1) ℓ, 4^k ℓ], k = 1..4. The last, at
+/// 128 ℓ (630 km in Earth's air), reaches the penumbra's light a third of the way out.
+pub const SHADOW_SPREAD_OFFSETS: [f64; 5] = [0.5, 2.0, 8.0, 32.0, 128.0];
+/// The share of the light without extinction each bin of `SHADOW_SPREAD_OFFSETS` holds, up to
+/// one factor: π/4 for the near bin, where the share grows as δ, and ln(4)/2 for each bin four
+/// times wider than the last, where it falls as dδ/(2δ) (`ShadowSpread`).
+pub const SHADOW_SPREAD_BIN_SHARES: [f64; 5] = [PI / 4.0, LN_4 / 2.0, LN_4 / 2.0, LN_4 / 2.0, LN_4 / 2.0];
+const LN_4: f64 = 2.0 * std::f64::consts::LN_2;
+/// The one fitted constant of `ShadowSpread`: the share of the air's transport optical depth
+/// that the spread light meets per mean scattering height it travels. Fitted to the `reference`
+/// path tracer on `solar-eclipse` (its brightness in ten directions within a factor 1.9, RMS
+/// 0.16 in log₁₀; 1 gives 0.25, 0.25 gives 0.5) and checked on a lower sun and a smaller umbra
+/// (`tests/solar_eclipse.rs`). Below 1, as the path along a slant of the plane-parallel argument
+/// overstates the air a diffuse light meets: it also reaches round the shadow's side.
+pub const SHADOW_SPREAD_DEPTH_SHARE: f64 = 0.5;
+/// Segments of `transport_optical_depth_above`: midpoints crowded toward the dense bottom of the
+/// column, within 1 % of the closed form for an exponential profile with 16.
+pub const SHADOW_SPREAD_SEGMENTS: usize = 16;
+
+/// Where the light that a point scatters a second time was scattered the first time, as a
+/// kernel over horizontal distance δ: a shadow smaller than its reach (the Moon's umbra, 200 km
+/// across) darkens the multiply scattered light inside it less than the sunlight, since part of
+/// that light was scattered outside the shadow. The tables' higher orders assume every point
+/// round the one they serve is lit as it is; this kernel spreads a body's shadow for them.
+///
+/// In a plane-parallel atmosphere, the light scattered toward a point from the ring at
+/// horizontal distance δ is ∫ σ_s(z) T / (4π s²) dz over the ring's heights (s the distance).
+/// Without extinction it grows as δ dδ within the air's depth, and falls as dδ/δ beyond it
+/// (every column, seen from afar, as its whole vertical optical depth over δ²): the kernel
+/// takes both with the length ℓ = H̄, the mean height of scattering
+/// (`Atmosphere::mean_scattering_height`). On its way the light from afar meets, along the
+/// level, X = τ δ/H̄ of optical depth (τ the vertical depth above the point), and from the
+/// height z above, where the air is thinner by e^(−z/H̄) and the slant path's depth τ δ/z, at
+/// best (z = √(τ δ H̄)) e^(−2√X): the kernel's extinction is the larger of e^(−X) and e^(−2√X),
+/// with X scaled by `SHADOW_SPREAD_DEPTH_SHARE`. τ is a transport depth: scattering moves the
+/// diffuse light rather than removing it (its mean over the channels sets the reach, and an
+/// aerosol's forward peak counts as unscattered: σ_s (1 − ḡ)), absorption removes it per
+/// channel (the ozone above tints the spread light blue, as in twilight).
+#[derive(Clone, Copy, Debug)]
+pub struct ShadowSpread {
+    /// The nodes' horizontal distances. units: m.
+    pub offsets_m: [Length; 5],
+    /// Each node's weight per channel; they sum to 1.
+    pub weights: [Spectrum; 5],
+}
+
+impl ShadowSpread {
+    /// The kernel at `altitude` in `atmosphere` (of mean scattering height
+    /// `mean_scattering_height`).
+    pub fn at(atmosphere: &Atmosphere, mean_scattering_height: Length, altitude: Length) -> Self {
+        let length = mean_scattering_height.max(1.0);
+        let (scattering, absorption) = transport_optical_depth_above(atmosphere, altitude);
+        let tau = Spectrum::splat(scattering.element_sum() / 3.0) + absorption;
+        let mut offsets_m = [0.0; 5];
+        let mut weights = [Spectrum::ZERO; 5];
+        let mut total = Spectrum::ZERO;
+        for k in 0..5 {
+            offsets_m[k] = SHADOW_SPREAD_OFFSETS[k] * length;
+            let x = tau * (SHADOW_SPREAD_DEPTH_SHARE * SHADOW_SPREAD_OFFSETS[k]);
+            let along_the_level = beer_lambert(x);
+            let from_above = beer_lambert(x.map(f64::sqrt) * 2.0);
+            weights[k] = along_the_level.max(from_above) * SHADOW_SPREAD_BIN_SHARES[k];
+            total += weights[k];
+        }
+        // The near bin keeps e^(−τ/4) ≥ e^(−1) of its share in any air thinner than τ = 4
+        // overhead; the floor only guards a sum that underflows in an opaque one.
+        for w in &mut weights {
+            *w /= total.max(Spectrum::splat(1e-300));
+        }
+        Self { offsets_m, weights }
+    }
+
+    /// The sun's light reaching the air round `rel` (from the centre of an airless body of
+    /// `radius`) past that body: `blocked_fraction` at every node, a ring of points δ from `rel`
+    /// across the light (each ring's mean taken at its points' mean distance from the shadow's
+    /// axis, √(θ² + (δ/d)²) in angle: exact on the axis, where the shadow is deepest).
+    fn visible_fraction(
+        &self,
+        radius: f64,
+        rel: Position,
+        omega_s: Direction,
+        alpha_s: Angle,
+        limb_darkening: &LimbDarkening,
+    ) -> Spectrum {
+        let d = rel.length();
+        if d <= radius {
+            return Spectrum::ZERO;
+        }
+        let alpha_b = (radius / d).asin();
+        let theta = angle_between(-rel / d, omega_s);
+        let mut visible = Spectrum::ZERO;
+        for (delta, w) in self.offsets_m.iter().zip(&self.weights) {
+            let spread = theta.hypot(delta / d);
+            visible += *w * (Spectrum::ONE - limb_darkening.covered_fraction(alpha_s, alpha_b, spread));
+        }
+        visible
+    }
 }
 
 /// The direction from `rel` that grazes the sphere of `radius`, in the plane of `omega` and the
@@ -104,6 +207,70 @@ fn limb_direction(rel: Position, omega: Direction, radius: f64) -> Direction {
     let v = (omega - u * omega.dot(u)).normalize_or_zero();
     let sin_a = (radius / d).min(1.0);
     (u * (1.0 - sin_a * sin_a).sqrt() + v * sin_a).normalize()
+}
+
+/// The vertical transport optical depth above `altitude` to the top, in two parts:
+/// (∫ σ_s (1 − ḡ) dz, ∫ σ_a dz). Light an aerosol scatters forward, within its peak, goes on as
+/// if unscattered (the similarity relation of diffuse transport). Midpoints crowded
+/// quadratically toward the dense bottom of the column.
+pub fn transport_optical_depth_above(atmosphere: &Atmosphere, altitude: Length) -> (Spectrum, Spectrum) {
+    let thickness = atmosphere.thickness();
+    let z0 = altitude.clamp(0.0, thickness);
+    let span = thickness - z0;
+    let n = SHADOW_SPREAD_SEGMENTS;
+    let (mut tau, mut tau_a) = (Spectrum::ZERO, Spectrum::ZERO);
+    for k in 0..n {
+        let (u0, u1) = (k as f64 / n as f64, (k + 1) as f64 / n as f64);
+        let (s0, s1) = (span * u0 * u0, span * u1 * u1);
+        let z = z0 + 0.5 * (s0 + s1);
+        let (mut sigma, mut sa) = (Spectrum::ZERO, Spectrum::ZERO);
+        for c in &atmosphere.constituents {
+            let rho = c.density.density(z, thickness);
+            let sigma_s = Atmosphere::constituent_scattering(c) * rho;
+            sigma += sigma_s * (Spectrum::ONE - c.phase.mean_cosine());
+            sa += c.absorption * rho;
+        }
+        tau += sigma * (s1 - s0);
+        tau_a += sa * (s1 - s0);
+    }
+    (tau, tau_a)
+}
+
+/// `filter_light_through_atmospheres` for the light that `x` scatters a second time or more
+/// (the tables' higher orders): each airless body's shadow spread by `spread` (`ShadowSpread`),
+/// every other body as in `body_light_transmittance`.
+pub fn filter_spread_light_through_atmospheres(
+    bodies: &[Body],
+    tables: &[Option<AtmosphereTables>],
+    x: Position,
+    omega_s: Direction,
+    light: &LightSource,
+    skip: Option<usize>,
+    spread: &ShadowSpread,
+) -> Spectrum {
+    let mut t = Spectrum::ONE;
+    for (i, body) in bodies.iter().enumerate() {
+        if Some(i) == skip || Some(i) == light.emitter {
+            continue;
+        }
+        t *= match &body.atmosphere {
+            None => spread.visible_fraction(
+                body.radius_m,
+                x - body.centre_m,
+                omega_s,
+                light.angular_radius,
+                &light.limb_darkening,
+            ),
+            Some(_) => {
+                let table = tables.get(i).and_then(|t| t.as_ref());
+                body_light_transmittance(body, table, x, omega_s, light.angular_radius, &light.limb_darkening)
+            }
+        };
+        if t == Spectrum::ZERO {
+            break;
+        }
+    }
+    t
 }
 
 /// The writeup's `filterLightThroughAtmospheres`: the sunlight reaching `x` (scene frame), as a

@@ -14,6 +14,7 @@ pub const PRESETS: &[(&str, &str)] = &[
     ("full-moon", include_str!("../presets/full-moon.toml")),
     ("earth-moonlit", include_str!("../presets/earth-moonlit.toml")),
     ("binary-sunset", include_str!("../presets/binary-sunset.toml")),
+    ("solar-eclipse", include_str!("../presets/solar-eclipse.toml")),
 ];
 
 /// The default scene of `skyscatter render` with no flags.

@@ -12,7 +12,9 @@
 //! `filter_light_through_atmospheres`. Each step integrates its source exactly for constant
 //! coefficients (`integrate_step`), so the march conserves energy at any step count.
 
-use crate::bodies::{body_light_transmittance, filter_light_through_atmospheres};
+use crate::bodies::{
+    body_light_transmittance, filter_light_through_atmospheres, filter_spread_light_through_atmospheres, ShadowSpread,
+};
 use crate::geometry::{ray_sphere_first_hit, ray_sphere_segment};
 use crate::multiple_scattering::{
     approximate_ground_light, approximate_multiple_scattering, integrate_step, march_steps, AtmosphereTables,
@@ -81,6 +83,8 @@ pub struct Context {
     pub tables: Vec<Option<AtmosphereTables>>,
     /// Path budget of the reference mode.
     pub reference: crate::reference::ReferenceSettings,
+    /// Each body's `Atmosphere::mean_scattering_height` (0 without air), for `ShadowSpread`.
+    pub mean_scattering_heights: Vec<Length>,
 }
 
 /// What a ray gathered.
@@ -101,7 +105,9 @@ impl Context {
         let lights = crate::lit_bodies::scene_lights(&scene);
         let tables =
             scene.bodies.iter().map(|b| b.atmosphere.as_ref().map(|a| AtmosphereTables::shared(a, b.albedo))).collect();
-        Ok(Self { scene, lights, tables, reference: Default::default() })
+        let mean_scattering_heights =
+            scene.bodies.iter().map(|b| b.atmosphere.as_ref().map_or(0.0, |a| a.mean_scattering_height())).collect();
+        Ok(Self { scene, lights, tables, reference: Default::default(), mean_scattering_heights })
     }
 
     /// The same scene lit by other suns (the `radiance` command uses a unit parallel beam); the
@@ -185,6 +191,33 @@ impl Context {
             return Spectrum::ONE;
         }
         filter_light_through_atmospheres(&self.scene.bodies, self.tables_for_light(), p, omega_s, light, Some(i))
+    }
+
+    /// `light_through_other_bodies` for the light `p` scatters a second time or more: each
+    /// airless body's shadow spread over the air round `p` (`ShadowSpread`).
+    fn spread_light_through_other_bodies(
+        &self,
+        i: usize,
+        p: Position,
+        omega_s: Direction,
+        light: &LightSource,
+    ) -> Spectrum {
+        if self.scene.bodies.len() == 1 {
+            return Spectrum::ONE;
+        }
+        let body = &self.scene.bodies[i];
+        let atmosphere = body.atmosphere.as_ref().expect("a point in a body's atmosphere");
+        let altitude = (p - body.centre_m).length() - atmosphere.bottom_radius;
+        let spread = ShadowSpread::at(atmosphere, self.mean_scattering_heights[i], altitude);
+        filter_spread_light_through_atmospheres(
+            &self.scene.bodies,
+            self.tables_for_light(),
+            p,
+            omega_s,
+            light,
+            Some(i),
+            &spread,
+        )
     }
 
     /// The share of `light` reaching `x` (scene frame) through every body and atmosphere on its
@@ -312,16 +345,19 @@ impl Context {
                 let others = self.light_through_other_bodies(i, p, omega_s, light);
                 let t_light = own * others;
                 let mut s = medium.sigma_s_phase * t_light;
+                // The higher orders see another body's shadow spread over the air round p.
+                let spread_others = || self.spread_light_through_other_bodies(i, p, omega_s, light);
                 match mode {
                     // The reference mode adds every higher order by path tracing after the march.
                     MultipleScatteringMode::None | MultipleScatteringMode::Reference => {}
                     MultipleScatteringMode::Approx => {
+                        let others = spread_others();
                         s += approximate_multiple_scattering(
                             &atmosphere.approximate_multiple_scattering,
                             atmosphere,
                             altitude,
                             medium.sigma_s,
-                            t_light,
+                            own * others,
                         );
                         if let Some(tables) = own_tables {
                             // The ground straight below: its sun and sky light, and the air between.
@@ -340,7 +376,7 @@ impl Context {
                     }
                     MultipleScatteringMode::Lut => {
                         if let Some(tables) = own_tables {
-                            s += tables.multiple_scattering_source(rel, dir, omega_s, &medium) * others;
+                            s += tables.multiple_scattering_source(rel, dir, omega_s, &medium) * spread_others();
                         }
                     }
                 }
@@ -386,12 +422,15 @@ impl Context {
                 let alpha = omega_s.dot(toward_viewer).clamp(-1.0, 1.0).acos();
                 reflected += own * body.reflectance.reflectance(body.albedo, cos, mu, alpha);
             }
+            let mut reflected = reflected * others;
             if let Some(tables) = &self.tables[i] {
                 if self.scene.render.lights_ground_with_sky() {
-                    reflected += body.albedo / PI * tables.ground_sky_irradiance(cos);
+                    // The sky's light, scattered round q, sees another body's shadow spread.
+                    let spread_others = self.spread_light_through_other_bodies(i, q, omega_s, light);
+                    reflected += body.albedo / PI * tables.ground_sky_irradiance(cos) * spread_others;
                 }
             }
-            l += reflected * others * light.irradiance;
+            l += reflected * light.irradiance;
         }
         l
     }

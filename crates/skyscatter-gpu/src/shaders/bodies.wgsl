@@ -114,6 +114,103 @@ fn filter_light_through_atmospheres(use_tables: bool, x: Position, omega_s: Dire
     return t;
 }
 
+/// `bodies::ShadowSpread`: where the light that a point scatters a second time was scattered the
+/// first time, as nodes at horizontal distances `offsets` (m) with weights per channel.
+struct ShadowSpread {
+    offsets: array<f32, 5>,
+    weights: array<Spectrum, 5>,
+}
+
+/// `transport_optical_depth_above`: (∫ σ_s (1 − ḡ) dz, ∫ σ_a dz) from `altitude` to the top of
+/// body `atmosphere`'s shell, by midpoints crowded toward the bottom.
+struct TransportDepth {
+    scattering: Spectrum,
+    absorption: Spectrum,
+}
+
+fn transport_optical_depth_above(atmosphere: u32, altitude: Length) -> TransportDepth {
+    let a = &scene.bodies[atmosphere].atmosphere;
+    let thickness = thickness(atmosphere);
+    let z0 = clamp(altitude, 0.0, thickness);
+    let span = thickness - z0;
+    var out = TransportDepth(Spectrum(0.0), Spectrum(0.0));
+    for (var k = 0u; k < SHADOW_SPREAD_SEGMENTS; k++) {
+        let u0 = f32(k) / f32(SHADOW_SPREAD_SEGMENTS);
+        let u1 = f32(k + 1u) / f32(SHADOW_SPREAD_SEGMENTS);
+        let s0 = span * u0 * u0;
+        let s1 = span * u1 * u1;
+        let z = z0 + 0.5 * (s0 + s1);
+        for (var c = 0u; c < a.constituent_count; c++) {
+            let constituent = &a.constituents[c];
+            let rho = density(constituent.density, z, thickness);
+            out.scattering += constituent.scattering.xyz * (Spectrum(1.0) - constituent.mean_cosine.xyz) * (rho * (s1 - s0));
+            out.absorption += constituent.absorption.xyz * (rho * (s1 - s0));
+        }
+    }
+    return out;
+}
+
+/// `ShadowSpread::at` for a point at `altitude` in body `atmosphere`'s air.
+fn shadow_spread_at(atmosphere: u32, altitude: Length) -> ShadowSpread {
+    let spread_length = max(scene.bodies[atmosphere].atmosphere.vertical_scattering_optical_depth.w, 1.0);
+    let depth = transport_optical_depth_above(atmosphere, altitude);
+    let tau = Spectrum(dot(depth.scattering, Spectrum(1.0 / 3.0))) + depth.absorption;
+    var out: ShadowSpread;
+    var total = Spectrum(0.0);
+    for (var k = 0u; k < 5u; k++) {
+        out.offsets[k] = SHADOW_SPREAD_NODES[k].x * spread_length;
+        let x = tau * (SHADOW_SPREAD_DEPTH_SHARE * SHADOW_SPREAD_NODES[k].x);
+        out.weights[k] = max(beer_lambert(x), beer_lambert(2.0 * sqrt(x))) * SHADOW_SPREAD_NODES[k].y;
+        total += out.weights[k];
+    }
+    for (var k = 0u; k < 5u; k++) {
+        out.weights[k] /= max(total, Spectrum(1e-30));
+    }
+    return out;
+}
+
+/// `ShadowSpread::visible_fraction`: the sun's light reaching the air round `rel` (from the
+/// centre of an airless body of `radius`), each node's ring taken at its mean angle from the axis.
+fn spread_visible_fraction(spread: ShadowSpread, radius: Length, rel: Position, omega_s: Direction, alpha_s: Angle, limb_darkening: LimbDarkening) -> Spectrum {
+    let d = length(rel);
+    if (d <= radius) {
+        return Spectrum(0.0);
+    }
+    let alpha_b = asin(radius / d);
+    let theta = 2.0 * asin(min(0.5 * length(-rel / d - omega_s), 1.0));
+    var visible = Spectrum(0.0);
+    for (var k = 0u; k < 5u; k++) {
+        let delta = spread.offsets[k] / d;
+        let spread_angle = sqrt(theta * theta + delta * delta);
+        visible += spread.weights[k] * (Spectrum(1.0) - covered_fraction(limb_darkening, alpha_s, alpha_b, spread_angle));
+    }
+    return visible;
+}
+
+/// `filter_spread_light_through_atmospheres`: `filter_light_through_atmospheres` for the light a
+/// point scatters a second time or more, each airless body's shadow spread by `spread`.
+fn filter_spread_light_through_atmospheres(use_tables: bool, x: Position, omega_s: Direction, light: u32, skip: u32, spread: ShadowSpread) -> Spectrum {
+    let sun_angular_radius = scene.lights[light].direction.w;
+    let limb_darkening = scene.lights[light].limb_darkening;
+    let emitter = light_emitter(light);
+    var t = Spectrum(1.0);
+    for (var i = 0u; i < scene.body_count; i++) {
+        if (i == skip || i == emitter) {
+            continue;
+        }
+        let b = &scene.bodies[i];
+        if (b.has_atmosphere == 0u) {
+            t *= spread_visible_fraction(spread, b.centre.w, x - b.centre.xyz, omega_s, sun_angular_radius, limb_darkening);
+        } else {
+            t *= body_light_transmittance(i, use_tables, x, omega_s, sun_angular_radius, limb_darkening);
+        }
+        if (all(t == Spectrum(0.0))) {
+            break;
+        }
+    }
+    return t;
+}
+
 /// The body whose reflected sunlight light `l` is (`LightSource::emitter`); MAX_BODIES for a sun.
 fn light_emitter(l: u32) -> u32 {
     return u32(scene.lights[l].position.w);

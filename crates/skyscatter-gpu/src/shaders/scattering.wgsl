@@ -52,16 +52,21 @@ fn step_source(i: u32, rel: Position, dir: Direction) -> StepSource {
         }
         let t_light = own * others;
         var s = medium.sigma_s_phase * t_light;
+        // The higher orders see another body's shadow spread over the air round p.
+        var spread_others = Spectrum(1.0);
+        if (SEVERAL_BODIES && scene.body_count != 1u && MULTIPLE_SCATTERING_MODE != MULTIPLE_SCATTERING_NONE) {
+            spread_others = filter_spread_light_through_atmospheres(use_tables, p, omega_s, l, i, shadow_spread_at(i, altitude));
+        }
         if (MULTIPLE_SCATTERING_MODE == MULTIPLE_SCATTERING_APPROX) {
-            s += approximate_multiple_scattering(a.approximate_multiple_scattering, i, altitude, medium.sigma_s, t_light);
+            s += approximate_multiple_scattering(a.approximate_multiple_scattering, i, altitude, medium.sigma_s, own * spread_others);
             // The ground straight below: its sun and sky light, and the air between.
             let mu_s = dot(rel, omega_s) / r;
             let direct = transmittance_to_top(i, a.bottom_radius, mu_s) * max(mu_s, 0.0);
             let e_ground = direct + ground_sky_irradiance(i, mu_s);
             let below = transmittance_to_top(i, a.bottom_radius, 1.0) / max(transmittance_to_top(i, r, 1.0), Spectrum(1e-30));
-            s += approximate_ground_light(medium.sigma_s, body.albedo.xyz, e_ground, min(below, Spectrum(1.0))) * others;
+            s += approximate_ground_light(medium.sigma_s, body.albedo.xyz, e_ground, min(below, Spectrum(1.0))) * spread_others;
         } else if (MULTIPLE_SCATTERING_MODE == MULTIPLE_SCATTERING_LUT) {
-            s += multiple_scattering_source(i, rel, dir, omega_s, medium) * others;
+            s += multiple_scattering_source(i, rel, dir, omega_s, medium) * spread_others;
         }
         out.source += s * light.irradiance.xyz;
     }
@@ -123,10 +128,16 @@ fn surface_radiance(i: u32, q_in: Position, toward_viewer: Direction) -> Spectru
             let alpha = acos(clamp(dot(omega_s, toward_viewer), -1.0, 1.0));
             reflected += own * surface_reflectance(body.reflectance, body.albedo.xyz, cos_s, mu, alpha);
         }
+        reflected *= others;
         if (body.has_atmosphere != 0u && scene.ground_sky_irradiance != 0u) {
-            reflected += body.albedo.xyz / PI * ground_sky_irradiance(i, cos_s);
+            // The sky's light, scattered round q, sees another body's shadow spread.
+            var spread_others = Spectrum(1.0);
+            if (SEVERAL_BODIES && scene.body_count != 1u) {
+                spread_others = filter_spread_light_through_atmospheres(use_tables, q, omega_s, k, i, shadow_spread_at(i, length(q - body.centre.xyz) - body.atmosphere.bottom_radius));
+            }
+            reflected += body.albedo.xyz / PI * ground_sky_irradiance(i, cos_s) * spread_others;
         }
-        l += reflected * others * light.irradiance.xyz;
+        l += reflected * light.irradiance.xyz;
     }
     return l;
 }

@@ -80,7 +80,8 @@ struct Atmosphere {
     has_refraction: u32,
     refraction: Refraction,
     approximate_multiple_scattering: ApproximateMultipleScattering,
-    /// τ_s of the whole shell per channel (xyz), `vertical_scattering_optical_depth`.
+    /// τ_s of the whole shell per channel (xyz), `vertical_scattering_optical_depth`; w =
+    /// `mean_scattering_height` (m), the depth of `ShadowSpread`.
     vertical_scattering_optical_depth: vec4<f32>,
     constituents: array<Constituent, MAX_CONSTITUENTS>,
 }
