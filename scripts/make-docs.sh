@@ -5,8 +5,10 @@ cd "$(dirname "$0")/.."
 cargo build --release -q
 bin=target/release/skyscatter
 for p in $($bin presets | awk '{print $1}'); do
+  [ "$p" = solar-eclipse ] && continue # an equirect panorama, 2:1 (below)
   $bin render --preset "$p" --width 480 --height 270 --quiet -o "docs/presets/$p.png"
 done
+$bin render --preset solar-eclipse --width 960 --height 480 --quiet -o docs/presets/solar-eclipse.png
 $bin render --preset earth --camera equirect --width 512 --sun-elevation 25 --quiet -o docs/presets/earth-equirect.png
 $bin render --preset earth --camera fisheye --width 320 --height 320 --view-elevation 90 --sun-elevation 30 --quiet -o docs/presets/earth-fisheye.png
 $bin render --preset earth --spectral 24 --sun-elevation 30 --width 480 --height 270 --quiet -o docs/presets/earth-spectral.png

@@ -172,6 +172,10 @@ pub struct RenderArgs {
     /// Exposure in stops, applied before tone mapping.
     #[arg(long, allow_hyphen_values = true)]
     pub exposure: Option<f64>,
+    /// Meter the exposure from the picture, as a camera's automatic exposure does, in place of
+    /// the scene's exposure (PNG only: an EXR holds linear radiance).
+    #[arg(long)]
+    pub auto_exposure: bool,
     /// Integrator: the sky-view LUT where it applies, or the brute-force march.
     #[arg(long, value_enum)]
     pub path: Option<PathArg>,

@@ -45,6 +45,9 @@ pub fn apply_flags(scene: &mut Scene, a: &RenderArgs) -> Result<(), Error> {
     if let Some(az) = a.view_azimuth {
         scene.camera.view_azimuth_deg = az;
     }
+    if a.auto_exposure {
+        scene.camera.auto_exposure = true;
+    }
     if let Some(ev) = a.exposure {
         scene.camera.exposure_ev = ev;
     }
@@ -105,7 +108,8 @@ pub fn run(a: RenderArgs) -> Result<(), Error> {
             let rig = CameraRig::from_scene(&ctx.scene);
             let renderer = Renderer::new(&ctx, rig)?;
             let sun_irradiance = ctx.lights.first().map_or(glam::DVec3::ONE, |l| l.irradiance);
-            let tone_map = ToneMap::new(sun_irradiance, ctx.scene.camera.exposure_ev);
+            let tone_map = ToneMap::new(sun_irradiance, ctx.scene.camera.exposure_ev)
+                .with_auto_exposure(ctx.scene.camera.auto_exposure);
             let unit = "W m^-2 sr^-1 nm^-1 (per channel, at the channel wavelengths)";
             write(&renderer, tone_map, &a, unit, rig.height)?;
             if format == Format::Exr && rig.model == CameraModel::Equirect {
@@ -125,7 +129,8 @@ pub fn run(a: RenderArgs) -> Result<(), Error> {
                 .collect::<Result<Vec<_>, Error>>()?;
             let renderer = SpectralRenderer::new(&contexts, sampling)?;
             let rig = CameraRig::from_scene(&contexts[0].scene);
-            let tone_map = ToneMap::photometric(a.ev100, scene.camera.exposure_ev);
+            let tone_map =
+                ToneMap::photometric(a.ev100, scene.camera.exposure_ev).with_auto_exposure(scene.camera.auto_exposure);
             write(&renderer, tone_map, &a, "cd m^-2 (luminance-weighted linear sRGB, D65)", rig.height)?;
             if format == Format::Exr && rig.model == CameraModel::Equirect {
                 write_text(&sidecar_path(&a.output), &sidecar_json(&contexts[0], Some(sampling)))?;
@@ -214,13 +219,15 @@ fn run_gpu(scene: Scene, a: &RenderArgs, format: Format, start: Instant) -> Resu
         None => {
             let image = skyscatter_gpu::headless::render_image(&gpu, &mut renderer, &scene)?;
             let sun_irradiance = scene.suns.first().map_or(glam::DVec3::ONE, |s| s.irradiance);
-            let tone_map = ToneMap::new(sun_irradiance, scene.camera.exposure_ev);
+            let tone_map =
+                ToneMap::new(sun_irradiance, scene.camera.exposure_ev).with_auto_exposure(scene.camera.auto_exposure);
             write(&image, tone_map, a, "W m^-2 sr^-1 nm^-1 (per channel, at the channel wavelengths)", image.height)?;
             image
         }
         Some(sampling) => {
             let image = skyscatter_gpu::headless::render_spectral(&gpu, &mut renderer, &scene, sampling)?;
-            let tone_map = ToneMap::photometric(a.ev100, scene.camera.exposure_ev);
+            let tone_map =
+                ToneMap::photometric(a.ev100, scene.camera.exposure_ev).with_auto_exposure(scene.camera.auto_exposure);
             write(&image, tone_map, a, "cd m^-2 (luminance-weighted linear sRGB, D65)", image.height)?;
             image
         }

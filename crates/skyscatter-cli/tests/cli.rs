@@ -213,6 +213,44 @@ fn renders_png_and_exr_with_sidecar() {
     assert!(Path::new(&exr).exists());
 }
 
+/// `--auto-exposure`: the moonlit night, 2.5 millionths of daylight, comes out about as bright
+/// as the day (both metered to the same key: their mean levels within a factor 1.5, where the
+/// fixed exposures of the two presets, 17 stops apart, differ by tens of levels); the EXR,
+/// linear radiance, is the same file with or without it.
+#[test]
+fn auto_exposure_meters_the_png_and_leaves_the_exr() {
+    let dir = tempfile::tempdir().unwrap();
+    let mean_level = |preset: &str, auto: bool| -> f64 {
+        let png = dir.path().join(format!("{preset}-{auto}.png"));
+        let mut args = vec!["render", "--preset", preset, "--width", "96", "--height", "54", "--quiet"];
+        if auto {
+            args.push("--auto-exposure");
+        }
+        args.extend(["-o", png.to_str().unwrap()]);
+        let r = skyscatter(&args);
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        let img = image::open(&png).unwrap().to_rgb8();
+        img.pixels().map(|p| p.0.iter().map(|&c| f64::from(c)).sum::<f64>() / 3.0).sum::<f64>()
+            / f64::from(img.width() * img.height())
+    };
+    let (day, night) = (mean_level("earth", true), mean_level("earth-moonlit", true));
+    assert!(night > 20.0 && (night / day).max(day / night) < 1.5, "metered: day {day:.1}, night {night:.1}");
+    // Metered, the default scene keeps its own look (the key is its log-average's).
+    let fixed_day = mean_level("earth", false);
+    assert!((fixed_day - day).abs() < 3.0, "earth fixed {fixed_day:.1}, metered {day:.1}");
+    let exr = |auto: bool| -> Vec<u8> {
+        let path = dir.path().join(format!("night-{auto}.exr"));
+        let mut args = vec!["render", "--preset", "earth-moonlit", "--width", "32", "--height", "18", "--quiet"];
+        if auto {
+            args.push("--auto-exposure");
+        }
+        args.extend(["-o", path.to_str().unwrap()]);
+        assert!(skyscatter(&args).status.success());
+        std::fs::read(path).unwrap()
+    };
+    assert_eq!(exr(true), exr(false), "an EXR holds radiance, not an exposed picture");
+}
+
 #[test]
 fn presets_list_and_show() {
     let r = skyscatter(&["presets"]);

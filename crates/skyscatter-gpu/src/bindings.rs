@@ -38,6 +38,9 @@ pub enum Resource {
     RefractionLut,
     /// The display's tone map (`uniforms::ToneMap`), the caller's buffer.
     ToneMap,
+    /// The same buffer written by automatic exposure (`exposure_meter.wgsl`): a storage binding
+    /// of a buffer made with `STORAGE` usage besides `UNIFORM`.
+    ToneMapOut,
     /// Bilinear, clamp-to-edge: the hardware filtering of the tables stored in a filterable
     /// format (`SKY_VIEW_LUT_FORMAT`).
     LinearSampler,
@@ -93,6 +96,7 @@ pub const ALL_RESOURCES: &[Resource] = &[
     Resource::ColorOut,
     Resource::RefractionLut,
     Resource::ToneMap,
+    Resource::ToneMapOut,
     Resource::LinearSampler,
     Resource::EnvironmentParams,
     Resource::EnvironmentIn,
@@ -147,6 +151,7 @@ impl Resource {
             Resource::ColorOut => "color_out",
             Resource::RefractionLut => "refraction_lut",
             Resource::ToneMap => "tone_map",
+            Resource::ToneMapOut => "tone_map_out",
             Resource::LinearSampler => "linear_sampler",
             Resource::EnvironmentParams => "environment_params",
             Resource::EnvironmentIn => "environment_in",
@@ -190,6 +195,7 @@ impl Resource {
             Resource::RadianceOut => format!("<storage, read_write> {name}: array<vec4<f32>>"),
             Resource::DepthIn => format!(" {name}: texture_depth_2d"),
             Resource::ToneMap => format!("<uniform> {name}: ToneMap"),
+            Resource::ToneMapOut => format!("<storage, read_write> {name}: ToneMap"),
             Resource::LinearSampler | Resource::CubeSampler => format!(" {name}: sampler"),
             Resource::EnvironmentParams => format!("<uniform> {name}: EnvironmentParams"),
             Resource::EnvironmentIn => format!(" {name}: texture_2d_array<f32>"),
@@ -240,9 +246,10 @@ impl Resource {
                 storage_texture(LUT_FORMAT, TextureViewDimension::D2Array)
             }
             Resource::GroundIrradiance | Resource::Rays => buffer(BufferBindingType::Storage { read_only: true }),
-            Resource::GroundIrradianceOut | Resource::RadianceOut | Resource::ScatteringOrders => {
-                buffer(BufferBindingType::Storage { read_only: false })
-            }
+            Resource::GroundIrradianceOut
+            | Resource::RadianceOut
+            | Resource::ScatteringOrders
+            | Resource::ToneMapOut => buffer(BufferBindingType::Storage { read_only: false }),
             Resource::SkyViewLut => BindingType::Texture {
                 sample_type: TextureSampleType::Float { filterable: true },
                 view_dimension: TextureViewDimension::D2,

@@ -21,7 +21,7 @@ pub use skyscatter::refraction::{
     REFRACTION_LUT_APPARENT_ROW0, REFRACTION_LUT_HEIGHT, REFRACTION_LUT_HORIZON_ROW, REFRACTION_LUT_LIMB_ROW,
     REFRACTION_LUT_SUNLIGHT_ROWS, REFRACTION_LUT_WIDTH,
 };
-pub use skyscatter::render::SKY_VIEW_STEPS;
+pub use skyscatter::render::{AUTO_EXPOSURE_KEY, METERING_GRID, REC709_LUMINANCE, SKY_VIEW_STEPS};
 pub use skyscatter::solar_disc::{CHORD_INTEGRALS, GAUSS_LEGENDRE_16};
 pub use skyscatter::transmittance::LIGHT_PATH_SEGMENTS;
 
@@ -111,6 +111,9 @@ pub fn shared_constants() -> Vec<(&'static str, WgslValue)> {
         ("SHADOW_SPREAD_SEGMENTS", u(SHADOW_SPREAD_SEGMENTS)),
         ("SHADOW_SPREAD_DEPTH_SHARE", F32(SHADOW_SPREAD_DEPTH_SHARE as f32)),
         ("SKY_VIEW_STEPS", u(SKY_VIEW_STEPS)),
+        ("METERING_GRID_X", U32(METERING_GRID.0)),
+        ("METERING_GRID_Y", U32(METERING_GRID.1)),
+        ("AUTO_EXPOSURE_KEY", F32(AUTO_EXPOSURE_KEY as f32)),
         ("MAX_CONSTITUENTS", u(MAX_CONSTITUENTS)),
         ("MAX_BODIES", u(MAX_BODIES)),
         ("MAX_LIGHTS", u(MAX_LIGHTS)),
@@ -193,6 +196,7 @@ pub fn shared_arrays() -> Vec<(&'static str, Vec<Vec<f64>>)> {
         ("GAUSS_LEGENDRE_8", pairs(&GAUSS_LEGENDRE_8)),
         ("GAUSS_LEGENDRE_16", pairs(&GAUSS_LEGENDRE_16)),
         ("CHORD_INTEGRALS", CHORD_INTEGRALS.iter().map(|&b| vec![b]).collect()),
+        ("REC709_LUMINANCE", REC709_LUMINANCE.iter().map(|&w| vec![w]).collect()),
         // (offset in ℓ, bin share) of each node of `bodies::ShadowSpread`.
         (
             "SHADOW_SPREAD_NODES",

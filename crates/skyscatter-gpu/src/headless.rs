@@ -248,7 +248,11 @@ pub fn tone_map_buffer(device: &wgpu::Device, tone: &skyscatter::render::ToneMap
     device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: Some("tone map"),
         contents: bytemuck::bytes_of(&crate::uniforms::ToneMap::from(tone)),
-        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        // STORAGE for automatic exposure to write its exposure into, COPY_SRC to read it back.
+        usage: wgpu::BufferUsages::UNIFORM
+            | wgpu::BufferUsages::STORAGE
+            | wgpu::BufferUsages::COPY_DST
+            | wgpu::BufferUsages::COPY_SRC,
     })
 }
 

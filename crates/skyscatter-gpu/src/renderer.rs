@@ -164,6 +164,8 @@ struct Frame {
     sunlight: Option<Sunlight>,
     /// The scattering orders the tables sum (`scene_scattering_orders`).
     scattering_orders: usize,
+    /// Whether the display meters the exposure (`Camera::auto_exposure`).
+    auto_exposure: bool,
 }
 
 /// The orders every atmosphere's tables sum on the GPU: the most any of the scene's needs
@@ -506,7 +508,7 @@ impl SkyRenderer {
             Pass::ApplyAerialPerspective => SceneShape::GENERAL,
             Pass::EnvironmentDownsample | Pass::EnvironmentPrefilter | Pass::EnvironmentSh => SceneShape::GENERAL,
             Pass::SkyViewLut | Pass::RadianceRays | Pass::EnvironmentSkyMarch => shape.any_camera(),
-            Pass::SkyViewEncode => SceneShape::GENERAL,
+            Pass::SkyViewEncode | Pass::MeterPicture => SceneShape::GENERAL,
             _ => shape,
         }
     }
@@ -659,6 +661,7 @@ impl SkyRenderer {
             shape: SceneShape::of(scene, lights.len(), rig.model),
             sunlight,
             scattering_orders: scene_scattering_orders(scene),
+            auto_exposure: scene.camera.auto_exposure,
         };
         self.queue.write_buffer(&self.scene_buffer, 0, bytemuck::bytes_of(&uniforms));
         if self.frame.is_none_or(|old| !same_sky_view(&old, &frame)) {
@@ -672,6 +675,12 @@ impl SkyRenderer {
             .collect();
         if path == Path::Lut {
             wanted.push((Pass::ApplyAerialPerspective, SceneShape::GENERAL));
+        }
+        if frame.auto_exposure {
+            wanted.push((Pass::MeterPicture, SceneShape::GENERAL));
+            if path == Path::Lut {
+                wanted.push((Pass::MeterSkyView, frame.shape));
+            }
         }
         self.prepare_pipelines_for(&wanted);
         if path == Path::Lut {
@@ -710,6 +719,10 @@ impl SkyRenderer {
             return false;
         };
         self.record_tables(encoder, tables);
+        if frame.auto_exposure {
+            let group = self.bind_group(Pass::MeterSkyView, &[(Resource::ToneMapOut, tone_map.as_entire_binding())]);
+            self.dispatch(encoder, Pass::MeterSkyView, &group, (1, 1, 1), None);
+        }
         let entries: Vec<wgpu::BindGroupEntry> = crate::shaders::resources(DISPLAY_MODULE, &[])
             .into_iter()
             .map(|r| wgpu::BindGroupEntry {
@@ -727,6 +740,30 @@ impl SkyRenderer {
         });
         draw_full_screen(encoder, "display sky view", target, pipeline, &group);
         true
+    }
+
+    /// Where the prepared frame's camera meters its exposure (`Camera::auto_exposure`), meter
+    /// `picture` (a float texture of the frame's radiance: the march's, a spectral picture's)
+    /// into `tone_map`, a `uniforms::ToneMap` buffer made with `STORAGE` usage, for the display
+    /// pass recorded after it; `record_display` meters the LUT path's picture itself. A frame
+    /// with a fixed exposure records nothing.
+    pub fn record_picture_meter(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        tone_map: &wgpu::Buffer,
+        picture: &wgpu::TextureView,
+    ) {
+        if !self.frame().auto_exposure {
+            return;
+        }
+        let group = self.bind_group(
+            Pass::MeterPicture,
+            &[
+                (Resource::ColorIn, wgpu::BindingResource::TextureView(picture)),
+                (Resource::ToneMapOut, tone_map.as_entire_binding()),
+            ],
+        );
+        self.dispatch(encoder, Pass::MeterPicture, &group, (1, 1, 1), None);
     }
 
     /// Trace (on the host, `Atmosphere::refraction_table`) and upload the refraction table of
@@ -783,6 +820,7 @@ impl SkyRenderer {
             shape,
             sunlight: None,
             scattering_orders: scene_scattering_orders(scene),
+            auto_exposure: false,
         });
         self.sky_view_current.store(false, std::sync::atomic::Ordering::Relaxed);
         self.prepare_pipelines(shape, &[Pass::RadianceRays]);
@@ -834,6 +872,8 @@ impl SkyRenderer {
             Pass::RenderSkyView | Pass::RenderMarch => (w.div_ceil(g), h.div_ceil(g), 1),
             Pass::RadianceRays => (frame.uniforms.ray_count.div_ceil(WORKGROUP_SIZE_1D), 1, 1),
             Pass::ApplyAerialPerspective => unreachable!("sized by the caller's buffers"),
+            // One workgroup sums every metering sample.
+            Pass::MeterSkyView | Pass::MeterPicture => (1, 1, 1),
             Pass::EnvironmentSky
             | Pass::EnvironmentSkyMarch
             | Pass::EnvironmentDownsample

@@ -63,6 +63,7 @@ pub const MODULES: &[Module] = &[
     module!("full_screen", [], []),
     module!("spherical_harmonics", [], []),
     module!("environment_map", ["geometry"], []),
+    module!("exposure_meter", [], [ToneMapOut]),
     // Passes.
     module!("transmittance_lut", ["transmittance", "lut"], [Scene]),
     module!("scattering_orders", ["multiple_scattering"], [Scene, ScatteringOrders]),
@@ -82,6 +83,8 @@ pub const MODULES: &[Module] = &[
         [EnvironmentParams, EnvironmentIn, EnvironmentCube, CubeSampler]
     ),
     module!("environment_sh", ["environment_map", "spherical_harmonics"], [EnvironmentParams, EnvironmentIn]),
+    module!("meter_sky_view", ["exposure_meter", "sky_view", "camera"], [Scene]),
+    module!("meter_picture", ["exposure_meter"], [ColorIn]),
     // Render passes.
     module!("display_sky_view", ["sky_view", "camera", "tone_map", "full_screen"], [Scene, ToneMap]),
 ];
@@ -163,6 +166,10 @@ pub enum Pass {
     EnvironmentDownsample,
     EnvironmentPrefilter,
     EnvironmentSh,
+    /// Automatic exposure of the LUT path's picture, from the sky-view table, into the caller's
+    /// tone map; and of a picture already drawn.
+    MeterSkyView,
+    MeterPicture,
 }
 
 impl Pass {
@@ -209,7 +216,7 @@ impl Pass {
         Pass::EnvironmentSh,
     ];
 
-    pub const ALL: [Pass; 21] = [
+    pub const ALL: [Pass; 23] = [
         Pass::TransmittanceLut,
         Pass::FirstScatteringOrder,
         Pass::FirstGroundOrder,
@@ -231,6 +238,8 @@ impl Pass {
         Pass::EnvironmentDownsample,
         Pass::EnvironmentPrefilter,
         Pass::EnvironmentSh,
+        Pass::MeterSkyView,
+        Pass::MeterPicture,
     ];
 
     pub fn module(self) -> &'static str {
@@ -256,6 +265,8 @@ impl Pass {
             Pass::EnvironmentDownsample => "environment_downsample",
             Pass::EnvironmentPrefilter => "environment_prefilter",
             Pass::EnvironmentSh => "environment_sh",
+            Pass::MeterSkyView => "meter_sky_view",
+            Pass::MeterPicture => "meter_picture",
         }
     }
 
@@ -282,6 +293,8 @@ impl Pass {
             Pass::EnvironmentDownsample => "build_environment_downsample",
             Pass::EnvironmentPrefilter => "build_environment_prefilter",
             Pass::EnvironmentSh => "build_environment_sh",
+            Pass::MeterSkyView => "meter_sky_view",
+            Pass::MeterPicture => "meter_picture",
         }
     }
 
@@ -316,6 +329,7 @@ impl Pass {
             Pass::EnvironmentDownsample => &[Resource::EnvironmentOut],
             Pass::EnvironmentPrefilter => &[Resource::EnvironmentOut],
             Pass::EnvironmentSh => &[Resource::ShOut],
+            Pass::MeterSkyView | Pass::MeterPicture => &[Resource::ToneMapOut],
         }
     }
 
@@ -352,6 +366,8 @@ impl Pass {
             Pass::EnvironmentDownsample => "environment: downsample",
             Pass::EnvironmentPrefilter => "environment: GGX prefilter",
             Pass::EnvironmentSh => "environment: spherical harmonics",
+            Pass::MeterSkyView => "automatic exposure: sky view",
+            Pass::MeterPicture => "automatic exposure: picture",
         }
     }
 }

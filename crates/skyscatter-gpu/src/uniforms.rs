@@ -411,14 +411,20 @@ pub fn scene_uniforms(
 pub struct ToneMap {
     /// xyz: the white point (the sun's colour, mean 1).
     pub white_point: [f32; 4],
-    /// x: the curve's input per unit radiance.
+    /// x: the curve's input per unit radiance (metered into it where automatic); y: 1 where
+    /// the exposure is metered (`ToneMap::auto_exposure`); z: the fixed exposure, which
+    /// metering falls back on where no sample is lit.
     pub exposure: [f32; 4],
 }
 
 impl From<&skyscatter::render::ToneMap> for ToneMap {
     fn from(t: &skyscatter::render::ToneMap) -> Self {
         let w = t.white_point;
-        Self { white_point: [w.x as f32, w.y as f32, w.z as f32, 0.0], exposure: [t.exposure as f32, 0.0, 0.0, 0.0] }
+        let e = t.exposure as f32;
+        Self {
+            white_point: [w.x as f32, w.y as f32, w.z as f32, 0.0],
+            exposure: [e, f32::from(u8::from(t.auto_exposure)), e, 0.0],
+        }
     }
 }
 

@@ -54,3 +54,51 @@ fn the_display_pass_draws_the_compute_pass_picture() {
         assert!(worst <= 1, "{name}: the display pass differs from the compute pass by {worst} levels");
     }
 }
+
+/// The exposure the GPU meters (`exposure_meter.wgsl`, read back from the tone map buffer it
+/// writes), against the core's `ToneMap::metered` of the CPU's picture: the same samples of the
+/// same picture, within the GPU's 0.2 % of the CPU radiance and f32 logarithms (1 % bound). On
+/// the LUT path `record_display` meters the sky-view table's pixels; on the march the caller's
+/// picture (`record_picture_meter`). Moonlight, 2.5 millionths of sunlight, is metered as
+/// brightly as the day.
+#[test]
+fn the_gpu_meters_the_exposure_the_cpu_meters() {
+    let Some(h) = common::harness("the_gpu_meters_the_exposure_the_cpu_meters") else { return };
+    let read_exposure = |buffer: &wgpu::Buffer| -> f32 {
+        let bytes = skyscatter_gpu::headless::copy_buffer_to_host(&h.gpu, buffer);
+        bytemuck::cast_slice::<u8, f32>(&bytes)[4]
+    };
+    for (name, march) in [("earth-moonlit", false), ("earth", false), ("solar-eclipse", true)] {
+        let mut scene = presets::scene(name).unwrap();
+        (scene.camera.width, scene.camera.height) = if march { (128, 64) } else { (160, 90) };
+        scene.camera.auto_exposure = true;
+        if march {
+            scene.render.path = skyscatter::scene::RenderPath::March;
+        }
+        let (w, h_px) = (scene.camera.width, scene.camera.height);
+        let tone = common::tone_map(&scene).with_auto_exposure(true);
+        let expected = tone.metered(&common::cpu_reference(&scene), w, h_px).exposure;
+
+        let mut renderer = h.renderer.lock().unwrap_or_else(|e| e.into_inner());
+        renderer.add_display_format(DISPLAY_FORMAT);
+        renderer.update(&scene).unwrap();
+        let tone_buffer = tone_map_buffer(&h.gpu.device, &tone);
+        let mut encoder = h.gpu.device.create_command_encoder(&Default::default());
+        if march {
+            let picture = skyscatter_gpu::headless::output_texture(&h.gpu.device, w, h_px);
+            let view = picture.create_view(&Default::default());
+            renderer.record(&mut encoder, &view);
+            renderer.record_picture_meter(&mut encoder, &tone_buffer, &view);
+        } else {
+            let texture = display_texture(&h.gpu.device, w, h_px);
+            let view = texture.create_view(&Default::default());
+            assert!(renderer.record_display(&mut encoder, &view, DISPLAY_FORMAT, &tone_buffer, true), "{name}");
+        }
+        h.gpu.queue.submit([encoder.finish()]);
+        drop(renderer);
+        let metered = f64::from(read_exposure(&tone_buffer));
+        eprintln!("{name}: GPU {metered:.5e}, CPU {expected:.5e}, fixed {:.5e}", tone.exposure);
+        assert!((metered / expected - 1.0).abs() < 0.01, "{name}: GPU metered {metered}, CPU {expected}");
+        assert!((metered / tone.exposure - 1.0).abs() > 0.01 || name == "earth", "{name}: nothing metered");
+    }
+}

@@ -77,7 +77,7 @@ enum Png {
     /// Three channels: white balance by the sun's irradiance and the scene's exposure.
     WhiteBalanced(ToneMap),
     /// Colour in cd m⁻²: the photometric exposure `ev100` plus the scene's exposure.
-    Photometric { exposure_ev: f64 },
+    Photometric { exposure_ev: f64, auto: bool },
     /// Spectral radiance has no picture of its own.
     Unavailable,
 }
@@ -114,8 +114,8 @@ impl RenderResult {
         }
         let tone_map = match (self.png, ev100) {
             (Png::WhiteBalanced(t), None) => t,
-            (Png::Photometric { exposure_ev }, ev100) => {
-                ToneMap::photometric(ev100.unwrap_or(DEFAULT_EV100), exposure_ev)
+            (Png::Photometric { exposure_ev, auto }, ev100) => {
+                ToneMap::photometric(ev100.unwrap_or(DEFAULT_EV100), exposure_ev).with_auto_exposure(auto)
             }
             (Png::WhiteBalanced(_), Some(ev)) => {
                 return Err(to_py(Error::invalid(
@@ -375,7 +375,7 @@ fn scatter_batch(out: &mut [f32], n: usize, batch: [usize; 3], pixels: &[[f32; 3
 }
 
 fn render_cpu(scene: &Scene, sampling: Option<&SpectralSampling>, kind: Kind, work: &Work) -> Result<Picture, Error> {
-    let exposure_ev = scene.camera.exposure_ev;
+    let (exposure_ev, auto) = (scene.camera.exposure_ev, scene.camera.auto_exposure);
     let device = "cpu".to_string();
     match (sampling, kind) {
         (None, _) => {
@@ -383,7 +383,7 @@ fn render_cpu(scene: &Scene, sampling: Option<&SpectralSampling>, kind: Kind, wo
             ctx.reference = ReferenceSettings::for_pictures();
             let renderer = Renderer::new(&ctx, CameraRig::from_scene(&ctx.scene))?;
             let sun_irradiance = ctx.lights.first().map_or(glam::DVec3::ONE, |l| l.irradiance);
-            let png = Png::WhiteBalanced(ToneMap::new(sun_irradiance, exposure_ev));
+            let png = Png::WhiteBalanced(ToneMap::new(sun_irradiance, exposure_ev).with_auto_exposure(auto));
             let data = flat(rows(&renderer, work)?);
             Ok(Picture { data, channels: 3, path: renderer.path_name(), device, png })
         }
@@ -391,7 +391,13 @@ fn render_cpu(scene: &Scene, sampling: Option<&SpectralSampling>, kind: Kind, wo
             let contexts = spectral_contexts(scene, s)?;
             let renderer = SpectralRenderer::new(&contexts, s)?;
             let data = flat(rows(&renderer, work)?);
-            Ok(Picture { data, channels: 3, path: renderer.path_name(), device, png: Png::Photometric { exposure_ev } })
+            Ok(Picture {
+                data,
+                channels: 3,
+                path: renderer.path_name(),
+                device,
+                png: Png::Photometric { exposure_ev, auto },
+            })
         }
         (Some(s), _) => {
             let n = s.wavelengths_nm.len();
@@ -412,20 +418,20 @@ fn render_cpu(scene: &Scene, sampling: Option<&SpectralSampling>, kind: Kind, wo
 /// `gpu=True`, as `render --gpu`: one frame (or one per three wavelengths), read back whole.
 /// A frame is not interrupted midway; Ctrl-C is answered when it is read back.
 fn render_gpu(scene: &Scene, sampling: Option<&SpectralSampling>, kind: Kind, work: &Work) -> Result<Picture, Error> {
-    let exposure_ev = scene.camera.exposure_ev;
+    let (exposure_ev, auto) = (scene.camera.exposure_ev, scene.camera.auto_exposure);
     gpu::with_gpu(|gpu, renderer| {
         let device = gpu.adapter_name();
         match (sampling, kind) {
             (None, _) => {
                 let image = skyscatter_gpu::headless::render_image(gpu, renderer, scene)?;
                 let sun_irradiance = scene.suns.first().map_or(glam::DVec3::ONE, |s| s.irradiance);
-                let png = Png::WhiteBalanced(ToneMap::new(sun_irradiance, exposure_ev));
+                let png = Png::WhiteBalanced(ToneMap::new(sun_irradiance, exposure_ev).with_auto_exposure(auto));
                 work.advance(image.height as u64);
                 Ok(Picture { data: flat(image.pixels), channels: 3, path: image.path.name(), device, png })
             }
             (Some(s), Kind::Colour) => {
                 let image = skyscatter_gpu::headless::render_spectral(gpu, renderer, scene, s)?;
-                let png = Png::Photometric { exposure_ev };
+                let png = Png::Photometric { exposure_ev, auto };
                 work.advance(image.height as u64);
                 Ok(Picture { data: flat(image.pixels), channels: 3, path: image.path.name(), device, png })
             }

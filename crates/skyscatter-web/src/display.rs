@@ -78,7 +78,8 @@ impl Display {
         let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("tone map"),
             size: std::mem::size_of::<uniforms::ToneMap>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            // STORAGE: automatic exposure writes its metered exposure into it on the GPU.
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {

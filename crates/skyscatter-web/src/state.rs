@@ -360,6 +360,17 @@ pub fn controls(preset: &str) -> Result<Vec<Control>, Error> {
         if roles.camera_by_observer { "from the sun's azimuth; or drag the picture" } else { absolute },
     );
     push("exposure", "Camera", "Exposure", "EV", range(-10.0, 20.0), scene.camera.exposure_ev.into(), true, "");
+    push(
+        "auto_exposure",
+        "Camera",
+        "Automatic exposure",
+        "",
+        Widget::Choice { options: AUTO_EXPOSURE_OPTIONS.to_vec() },
+        (if scene.camera.auto_exposure { "on" } else { "off" }).into(),
+        true,
+        "meter each frame's log-average luminance, as a camera does (from day to a moonlit night \
+         the picture keeps its brightness); replaces the exposure above",
+    );
     let missing = spectral_models_missing(&scene);
     let spectral_note = match &missing {
         None => format!(
@@ -393,6 +404,9 @@ pub fn controls(preset: &str) -> Result<Vec<Control>, Error> {
     );
     Ok(out)
 }
+
+/// `auto_exposure`'s choices (`Camera::auto_exposure`).
+pub const AUTO_EXPOSURE_OPTIONS: &[&str] = &["off", "on"];
 
 /// The lit sphere is off.
 pub const SPHERE_OFF: &str = "off";
@@ -519,6 +533,14 @@ pub fn overrides(state: &Map<String, Value>) -> Result<Vec<(String, String)>, Er
     }
     if let Some(v) = number(state, "albedo")? {
         set(format!("bodies[{b}].albedo"), toml_spectrum(Spectrum::splat(v)));
+    }
+    if let Some(v) = state.get("auto_exposure") {
+        let on = match v.as_str() {
+            Some("on") => true,
+            Some("off") => false,
+            _ => return Err(Error::invalid("auto_exposure", v, "on or off")),
+        };
+        set("camera.auto_exposure".into(), on.to_string());
     }
     if let Some(v) = state.get("ms") {
         let mode = v.as_str().unwrap_or_default();
@@ -840,10 +862,23 @@ mod tests {
     }
 
     #[test]
+    fn automatic_exposure_is_the_camera_s_and_on_the_command_line() {
+        let off = scene(&state(r#"{"preset": "earth-moonlit"}"#), 8, 8).unwrap();
+        assert!(!off.camera.auto_exposure);
+        let json = r#"{"preset": "earth-moonlit", "auto_exposure": "on"}"#;
+        assert!(scene(&state(json), 8, 8).unwrap().camera.auto_exposure);
+        let line = command_line(&state(json), 8, 8).unwrap();
+        assert!(line.contains("--set 'camera.auto_exposure=true'"), "{line}");
+        let control = controls("earth").unwrap().into_iter().find(|c| c.key == "auto_exposure").unwrap();
+        assert_eq!(control.value, Value::from("off"));
+    }
+
+    #[test]
     fn bad_values_name_the_control() {
         for (json, field) in [
             (r#"{"sun_el": "high"}"#, "sun_el"),
             (r#"{"ms": "some"}"#, "multiple_scattering"),
+            (r#"{"auto_exposure": "maybe"}"#, "auto_exposure"),
             (r#"{"ray_color": "blue"}"#, "ray_color"),
             (r#"{"preset": "venus"}"#, "--preset"),
         ] {

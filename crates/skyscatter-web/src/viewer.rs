@@ -240,6 +240,9 @@ impl Viewer {
                 self.renderer.record(&mut encoder, target);
                 self.spectral.record(&mut encoder, k);
                 if k == last {
+                    if let Some(picture) = self.display.radiance_view() {
+                        self.renderer.record_picture_meter(&mut encoder, self.display.tone_map(), picture);
+                    }
                     self.display.record(&mut encoder, &view);
                 }
                 clock.submit(encoder.finish());
@@ -270,6 +273,8 @@ impl Viewer {
                     } else {
                         self.renderer.record_view(&mut encoder, radiance);
                     }
+                    // `record_display` meters the LUT path's picture itself.
+                    self.renderer.record_picture_meter(&mut encoder, self.display.tone_map(), radiance);
                     self.display.record(&mut encoder, &view);
                 }
                 self.tables_for = Some(key);

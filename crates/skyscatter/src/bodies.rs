@@ -110,9 +110,9 @@ pub const SHADOW_SPREAD_BIN_SHARES: [f64; 5] = [PI / 4.0, LN_4 / 2.0, LN_4 / 2.0
 const LN_4: f64 = 2.0 * std::f64::consts::LN_2;
 /// The one fitted constant of `ShadowSpread`: the share of the air's transport optical depth
 /// that the spread light meets per mean scattering height it travels. Fitted to the `reference`
-/// path tracer on `solar-eclipse` (its brightness in ten directions within a factor 1.9, RMS
-/// 0.16 in log₁₀; 1 gives 0.25, 0.25 gives 0.5) and checked on a lower sun and a smaller umbra
-/// (`tests/solar_eclipse.rs`). Below 1, as the path along a slant of the plane-parallel argument
+/// path tracer on `solar-eclipse` (its brightness at 550 nm in ten directions within a factor
+/// 1.9, RMS 0.16 in log₁₀; 0.6 gives 0.19, 0.7 gives 0.25) and checked on a lower sun and a
+/// smaller umbra (`tests/solar_eclipse.rs`). Below 1, as the path along a slant of the plane-parallel argument
 /// overstates the air a diffuse light meets: it also reaches round the shadow's side.
 pub const SHADOW_SPREAD_DEPTH_SHARE: f64 = 0.5;
 /// Segments of `transport_optical_depth_above`: midpoints crowded toward the dense bottom of the

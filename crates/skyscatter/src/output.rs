@@ -106,6 +106,19 @@ fn write_png(
     let (w, h) = renderer.size();
     let mut bytes = Vec::with_capacity(w as usize * h as usize * 3);
     let mut y = 0;
+    if tone_map.auto_exposure {
+        // The exposure depends on the whole picture: hold its radiance (12 bytes a pixel), meter
+        // it, then map it.
+        let mut pixels = Vec::with_capacity(w as usize * h as usize);
+        while y < h {
+            let y1 = (y + STRIP_ROWS).min(h);
+            pixels.extend(renderer.render_rows(y, y1, cancel)?);
+            progress(y1 as u64);
+            y = y1;
+        }
+        let tone_map = tone_map.metered(&pixels, w, h);
+        bytes.extend(pixels.iter().flat_map(|&px| tone_map.apply(px)));
+    }
     while y < h {
         let y1 = (y + STRIP_ROWS).min(h);
         for px in renderer.render_rows(y, y1, cancel)? {

@@ -461,7 +461,22 @@ impl RowSource for SpectralRenderer<'_> {
 pub struct ToneMap {
     pub white_point: Spectrum,
     pub exposure: f64,
+    /// Whether a writer meters `exposure` from the picture before applying it (`metered`).
+    pub auto_exposure: bool,
 }
+
+/// Samples across and down the picture that automatic exposure meters (`ToneMap::metered`):
+/// the pixel at ((i + ½) W/64, (j + ½) H/36) for every i, j, the same on the CPU and the GPU
+/// (`exposure_meter.wgsl`, one workgroup of 64 taking 36 samples each). A sky's luminance
+/// varies smoothly, so 2 304 samples meter it as all its pixels would, and a sun's disc, a few
+/// samples at most, moves their logarithmic mean little.
+pub const METERING_GRID: (u32, u32) = (64, 36);
+
+/// The curve's input that automatic exposure gives the picture's log-average luminance: what the
+/// default scene's picture (`earth`, the sun 10° up, 1 stop down) has at its fixed exposure
+/// (`tests/auto_exposure.rs`), so that daylight looks the same either way and a moonlit night as
+/// bright as the day.
+pub const AUTO_EXPOSURE_KEY: f64 = 0.43;
 
 /// Radiance (W m⁻² sr⁻¹ nm⁻¹) to the curve's input at 0 EV: Bruneton's demo's exposure of 10 for
 /// spectral radiance, which puts a clear noon zenith near mid-grey.
@@ -474,7 +489,43 @@ impl ToneMap {
         Self {
             white_point: white_point.max(Spectrum::splat(1e-6)),
             exposure: EXPOSURE_AT_0_EV * 2f64.powf(exposure_ev),
+            auto_exposure: false,
         }
+    }
+
+    /// This tone map, metered by its writer where `on` (`Camera::auto_exposure`).
+    pub fn with_auto_exposure(self, on: bool) -> Self {
+        Self { auto_exposure: on, ..self }
+    }
+
+    /// The log-average luminance exp(mean ln Y) of `pixels` (`width` × `height`, rows in order)
+    /// over `METERING_GRID`, Y the Rec. 709 luminance of the white-balanced radiance. Black
+    /// samples (space, a body's night side) are left out: they have no logarithm, and a camera
+    /// pointed at a lit limb exposes for the limb. `None` where every sample is black.
+    pub fn log_average_luminance(&self, pixels: &[[f32; 3]], width: u32, height: u32) -> Option<f64> {
+        let (n_x, n_y) = METERING_GRID;
+        let (mut sum, mut count) = (0.0, 0u32);
+        for j in 0..n_y {
+            let y = metering_coordinate(j, n_y, height);
+            for i in 0..n_x {
+                let x = metering_coordinate(i, n_x, width);
+                let l = pixels[(y * width + x) as usize];
+                let luminance = (0..3).map(|c| REC709_LUMINANCE[c] * l[c] as f64 / self.white_point[c]).sum::<f64>();
+                if luminance > 0.0 {
+                    sum += luminance.ln();
+                    count += 1;
+                }
+            }
+        }
+        (count > 0).then(|| (sum / count as f64).exp())
+    }
+
+    /// The exposure automatic exposure gives `pixels`: their log-average luminance at
+    /// `AUTO_EXPOSURE_KEY`; this tone map's own exposure where every sample is black.
+    pub fn metered(&self, pixels: &[[f32; 3]], width: u32, height: u32) -> Self {
+        let exposure =
+            self.log_average_luminance(pixels, width, height).map_or(self.exposure, |y| AUTO_EXPOSURE_KEY / y);
+        Self { exposure, ..*self }
     }
 
     /// Photometric exposure for luminance images (cd m⁻²): the saturation-based sensitivity of
@@ -482,7 +533,11 @@ impl ToneMap {
     /// the luminance that saturates the sensor is L_max = 1.2 · 2^EV100; then `exposure_ev`
     /// extra stops. No white balance: the CIE matrix already maps to D65 white.
     pub fn photometric(ev100: f64, exposure_ev: f64) -> Self {
-        Self { white_point: Spectrum::ONE, exposure: 2f64.powf(exposure_ev) / (1.2 * 2f64.powf(ev100)) }
+        Self {
+            white_point: Spectrum::ONE,
+            exposure: 2f64.powf(exposure_ev) / (1.2 * 2f64.powf(ev100)),
+            auto_exposure: false,
+        }
     }
 
     pub fn apply(&self, l: [f32; 3]) -> [u8; 3] {
@@ -494,6 +549,15 @@ impl ToneMap {
         }
         out
     }
+}
+
+/// Rec. 709 / sRGB luminance weights of linear R, G, B.
+pub const REC709_LUMINANCE: [f64; 3] = [0.2126, 0.7152, 0.0722];
+
+/// The pixel coordinate of metering sample `k` of `n` across `size` pixels: the sample's centre,
+/// (k + ½) size / n, rounded down (integer arithmetic, as the GPU meter computes it).
+pub fn metering_coordinate(k: u32, n: u32, size: u32) -> u32 {
+    (((2 * k as u64 + 1) * size as u64) / (2 * n as u64)).min(size as u64 - 1) as u32
 }
 
 /// The sRGB opto-electronic transfer function (IEC 61966-2-1).

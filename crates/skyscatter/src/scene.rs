@@ -178,6 +178,11 @@ pub struct Camera {
     /// Stops applied before tone mapping.
     #[serde(default)]
     pub exposure_ev: f64,
+    /// Meter the exposure from the picture itself (`render::ToneMap::metered`), as a camera's
+    /// automatic exposure or an eye adapts, in place of `exposure_ev`. Tone-mapped pictures
+    /// only: an EXR holds linear radiance, which no exposure touches.
+    #[serde(default)]
+    pub auto_exposure: bool,
 }
 
 fn default_width() -> u32 {

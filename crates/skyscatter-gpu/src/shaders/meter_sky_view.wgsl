@@ -1,0 +1,21 @@
+// Pass: automatic exposure on the LUT path, before `display_sky_view` draws: each metering
+// sample is the pixel that pass would draw (`sky_view_radiance` of its camera ray).
+
+@compute @workgroup_size(WORKGROUP_SIZE_1D, 1, 1)
+fn meter_sky_view(@builtin(local_invocation_index) k: u32) {
+    let size = vec2<u32>(scene.camera.width, scene.camera.height);
+    var sum = 0.0;
+    var count = 0.0;
+    for (var s = k; s < METERING_GRID_X * METERING_GRID_Y; s += WORKGROUP_SIZE_1D) {
+        let p = metering_pixel(s, size);
+        let ray = camera_ray(p.x, p.y);
+        if (ray.w > 0.0) {
+            let y = log_luminance(sky_view_radiance(ray.xyz));
+            if (y.lit) {
+                sum += y.value;
+                count += 1.0;
+            }
+        }
+    }
+    finish_metering(k, sum, count);
+}
