@@ -52,6 +52,18 @@ def test_three_channels_are_the_commands_bits(earth, cli, tmp_path):
     assert files_equal(tmp_path / "py.png", tmp_path / "cli.png")
 
 
+def test_automatic_exposure_is_the_commands(cli, tmp_path):
+    # `camera.auto_exposure` meters the PNG `save` writes as `--auto-exposure` does: same bits.
+    scene = Scene.preset("earth-moonlit")
+    scene.set("camera.auto_exposure", True)
+    skyscatter.render(scene, width=W, height=H).save(tmp_path / "py.png")
+    cli("render", "--preset", "earth-moonlit", "--auto-exposure", "--width", W, "--height", H,
+        "-o", tmp_path / "cli.png", "--quiet")
+    assert files_equal(tmp_path / "py.png", tmp_path / "cli.png")
+    cli("render", "--preset", "earth-moonlit", "--width", W, "--height", H, "-o", tmp_path / "fixed.png", "--quiet")
+    assert not files_equal(tmp_path / "py.png", tmp_path / "fixed.png")
+
+
 def test_spectral_colour_is_the_commands_bits(cli, tmp_path):
     scene = Scene.preset("earth-reference")
     sky = skyscatter.render(scene, width=W, height=H, spectral=6, multiple_scattering="none")
