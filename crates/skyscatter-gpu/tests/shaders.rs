@@ -78,7 +78,11 @@ fn bindings_and_workgroup_sizes_match_the_host() {
             Pass::FinishScatteringOrdersEven | Pass::FinishScatteringOrdersOdd => {
                 [MULTIPLE_SCATTERING_LUT_WIDTH as u32, 1, 1]
             }
-            Pass::RadianceRays | Pass::EnvironmentSh | Pass::SkyViewEncode => [WORKGROUP_SIZE_1D, 1, 1],
+            Pass::RadianceRays
+            | Pass::EnvironmentSh
+            | Pass::SkyViewEncode
+            | Pass::MeterSkyView
+            | Pass::MeterPicture => [WORKGROUP_SIZE_1D, 1, 1],
             _ => [WORKGROUP_SIZE_2D, WORKGROUP_SIZE_2D, 1],
         };
         assert_eq!(entry.workgroup_size, expected_size, "{}", pass.label());

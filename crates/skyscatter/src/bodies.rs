@@ -176,8 +176,10 @@ impl ShadowSpread {
     /// `radius`) past that body: `blocked_fraction` at every node, a ring of points δ from `rel`
     /// across the light (each ring's mean taken at its points' mean distance from the shadow's
     /// axis, √(θ² + (δ/d)²) in angle: exact on the axis, where the shadow is deepest).
+    /// The kernel, `ShadowSpread::at`, is asked of `kernel` only where the point is in the
+    /// body's penumbra (outside it no node is shadowed either: each is farther from the axis).
     fn visible_fraction(
-        &self,
+        kernel: &dyn Fn() -> Self,
         radius: f64,
         rel: Position,
         omega_s: Direction,
@@ -190,8 +192,12 @@ impl ShadowSpread {
         }
         let alpha_b = (radius / d).asin();
         let theta = angle_between(-rel / d, omega_s);
+        if theta >= alpha_s + alpha_b {
+            return Spectrum::ONE;
+        }
+        let kernel = kernel();
         let mut visible = Spectrum::ZERO;
-        for (delta, w) in self.offsets_m.iter().zip(&self.weights) {
+        for (delta, w) in kernel.offsets_m.iter().zip(&kernel.weights) {
             let spread = theta.hypot(delta / d);
             visible += *w * (Spectrum::ONE - limb_darkening.covered_fraction(alpha_s, alpha_b, spread));
         }
@@ -237,8 +243,8 @@ pub fn transport_optical_depth_above(atmosphere: &Atmosphere, altitude: Length) 
 }
 
 /// `filter_light_through_atmospheres` for the light that `x` scatters a second time or more
-/// (the tables' higher orders): each airless body's shadow spread by `spread` (`ShadowSpread`),
-/// every other body as in `body_light_transmittance`.
+/// (the tables' higher orders): each airless body's shadow spread by the kernel `spread` gives
+/// where it is needed (`ShadowSpread::at`), every other body as in `body_light_transmittance`.
 pub fn filter_spread_light_through_atmospheres(
     bodies: &[Body],
     tables: &[Option<AtmosphereTables>],
@@ -246,31 +252,11 @@ pub fn filter_spread_light_through_atmospheres(
     omega_s: Direction,
     light: &LightSource,
     skip: Option<usize>,
-    spread: &ShadowSpread,
+    spread: &dyn Fn() -> ShadowSpread,
 ) -> Spectrum {
-    let mut t = Spectrum::ONE;
-    for (i, body) in bodies.iter().enumerate() {
-        if Some(i) == skip || Some(i) == light.emitter {
-            continue;
-        }
-        t *= match &body.atmosphere {
-            None => spread.visible_fraction(
-                body.radius_m,
-                x - body.centre_m,
-                omega_s,
-                light.angular_radius,
-                &light.limb_darkening,
-            ),
-            Some(_) => {
-                let table = tables.get(i).and_then(|t| t.as_ref());
-                body_light_transmittance(body, table, x, omega_s, light.angular_radius, &light.limb_darkening)
-            }
-        };
-        if t == Spectrum::ZERO {
-            break;
-        }
-    }
-    t
+    let kernel = std::cell::OnceCell::new();
+    let once = || *kernel.get_or_init(spread);
+    filter_light_through_bodies(bodies, tables, x, omega_s, light, skip, Some(&once))
 }
 
 /// The writeup's `filterLightThroughAtmospheres`: the sunlight reaching `x` (scene frame), as a
@@ -287,13 +273,38 @@ pub fn filter_light_through_atmospheres(
     light: &LightSource,
     skip: Option<usize>,
 ) -> Spectrum {
+    filter_light_through_bodies(bodies, tables, x, omega_s, light, skip, None)
+}
+
+/// Both filters: an airless body's shadow spread by `spread` where given.
+fn filter_light_through_bodies(
+    bodies: &[Body],
+    tables: &[Option<AtmosphereTables>],
+    x: Position,
+    omega_s: Direction,
+    light: &LightSource,
+    skip: Option<usize>,
+    spread: Option<&dyn Fn() -> ShadowSpread>,
+) -> Spectrum {
     let mut t = Spectrum::ONE;
     for (i, body) in bodies.iter().enumerate() {
         if Some(i) == skip || Some(i) == light.emitter {
             continue;
         }
-        let table = tables.get(i).and_then(|t| t.as_ref());
-        t *= body_light_transmittance(body, table, x, omega_s, light.angular_radius, &light.limb_darkening);
+        t *= match (spread, &body.atmosphere) {
+            (Some(spread), None) => ShadowSpread::visible_fraction(
+                spread,
+                body.radius_m,
+                x - body.centre_m,
+                omega_s,
+                light.angular_radius,
+                &light.limb_darkening,
+            ),
+            _ => {
+                let table = tables.get(i).and_then(|t| t.as_ref());
+                body_light_transmittance(body, table, x, omega_s, light.angular_radius, &light.limb_darkening)
+            }
+        };
         if t == Spectrum::ZERO {
             break;
         }

@@ -208,7 +208,7 @@ impl Context {
         let body = &self.scene.bodies[i];
         let atmosphere = body.atmosphere.as_ref().expect("a point in a body's atmosphere");
         let altitude = (p - body.centre_m).length() - atmosphere.bottom_radius;
-        let spread = ShadowSpread::at(atmosphere, self.mean_scattering_heights[i], altitude);
+        let spread = || ShadowSpread::at(atmosphere, self.mean_scattering_heights[i], altitude);
         filter_spread_light_through_atmospheres(
             &self.scene.bodies,
             self.tables_for_light(),

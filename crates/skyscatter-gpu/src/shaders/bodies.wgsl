@@ -98,15 +98,43 @@ fn limb_direction(rel: Position, omega: Direction, radius: Length) -> Direction 
 /// MAX_BODIES skips none), and the light's own body (`light_emitter`) is never in its way;
 /// `use_tables` as in `body_light_transmittance`.
 fn filter_light_through_atmospheres(use_tables: bool, x: Position, omega_s: Direction, light: u32, skip: u32) -> Spectrum {
+    return filter_light_through_bodies(use_tables, x, omega_s, light, skip, false, 0.0);
+}
+
+/// Both filters: where `spread_shadows`, an airless body's shadow spread by the kernel at
+/// `altitude` in body `skip`'s air, computed once and only for a point in a penumbra (outside
+/// it no node is shadowed either).
+fn filter_light_through_bodies(use_tables: bool, x: Position, omega_s: Direction, light: u32, skip: u32, spread_shadows: bool, altitude: Length) -> Spectrum {
     let sun_angular_radius = scene.lights[light].direction.w;
     let limb_darkening = scene.lights[light].limb_darkening;
     let emitter = light_emitter(light);
     var t = Spectrum(1.0);
+    var kernel: ShadowSpread;
+    var have_kernel = false;
     for (var i = 0u; i < scene.body_count; i++) {
         if (i == skip || i == emitter) {
             continue;
         }
-        t *= body_light_transmittance(i, use_tables, x, omega_s, sun_angular_radius, limb_darkening);
+        let b = &scene.bodies[i];
+        if (spread_shadows && b.has_atmosphere == 0u) {
+            let rel = x - b.centre.xyz;
+            let d = length(rel);
+            if (d <= b.centre.w) {
+                t = Spectrum(0.0);
+            } else {
+                let alpha_b = asin(b.centre.w / d);
+                let theta = 2.0 * asin(min(0.5 * length(-rel / d - omega_s), 1.0));
+                if (theta < sun_angular_radius + alpha_b) {
+                    if (!have_kernel) {
+                        kernel = shadow_spread_at(skip, altitude);
+                        have_kernel = true;
+                    }
+                    t *= spread_visible_fraction(kernel, d, theta, alpha_b, sun_angular_radius, limb_darkening);
+                }
+            }
+        } else {
+            t *= body_light_transmittance(i, use_tables, x, omega_s, sun_angular_radius, limb_darkening);
+        }
         if (all(t == Spectrum(0.0))) {
             break;
         }
@@ -170,14 +198,9 @@ fn shadow_spread_at(atmosphere: u32, altitude: Length) -> ShadowSpread {
 }
 
 /// `ShadowSpread::visible_fraction`: the sun's light reaching the air round `rel` (from the
-/// centre of an airless body of `radius`), each node's ring taken at its mean angle from the axis.
-fn spread_visible_fraction(spread: ShadowSpread, radius: Length, rel: Position, omega_s: Direction, alpha_s: Angle, limb_darkening: LimbDarkening) -> Spectrum {
-    let d = length(rel);
-    if (d <= radius) {
-        return Spectrum(0.0);
-    }
-    let alpha_b = asin(radius / d);
-    let theta = 2.0 * asin(min(0.5 * length(-rel / d - omega_s), 1.0));
+/// centre of an airless body of `radius`) at the kernel's nodes, each node's ring taken at its
+/// mean angle from the axis; `theta` the point's own angle from it, α_b the body's radius.
+fn spread_visible_fraction(spread: ShadowSpread, d: Length, theta: Angle, alpha_b: Angle, alpha_s: Angle, limb_darkening: LimbDarkening) -> Spectrum {
     var visible = Spectrum(0.0);
     for (var k = 0u; k < 5u; k++) {
         let delta = spread.offsets[k] / d;
@@ -188,27 +211,10 @@ fn spread_visible_fraction(spread: ShadowSpread, radius: Length, rel: Position, 
 }
 
 /// `filter_spread_light_through_atmospheres`: `filter_light_through_atmospheres` for the light a
-/// point scatters a second time or more, each airless body's shadow spread by `spread`.
-fn filter_spread_light_through_atmospheres(use_tables: bool, x: Position, omega_s: Direction, light: u32, skip: u32, spread: ShadowSpread) -> Spectrum {
-    let sun_angular_radius = scene.lights[light].direction.w;
-    let limb_darkening = scene.lights[light].limb_darkening;
-    let emitter = light_emitter(light);
-    var t = Spectrum(1.0);
-    for (var i = 0u; i < scene.body_count; i++) {
-        if (i == skip || i == emitter) {
-            continue;
-        }
-        let b = &scene.bodies[i];
-        if (b.has_atmosphere == 0u) {
-            t *= spread_visible_fraction(spread, b.centre.w, x - b.centre.xyz, omega_s, sun_angular_radius, limb_darkening);
-        } else {
-            t *= body_light_transmittance(i, use_tables, x, omega_s, sun_angular_radius, limb_darkening);
-        }
-        if (all(t == Spectrum(0.0))) {
-            break;
-        }
-    }
-    return t;
+/// point at `altitude` in body `skip`'s air scatters a second time or more, each airless body's
+/// shadow spread by `shadow_spread_at`.
+fn filter_spread_light_through_atmospheres(use_tables: bool, x: Position, omega_s: Direction, light: u32, skip: u32, altitude: Length) -> Spectrum {
+    return filter_light_through_bodies(use_tables, x, omega_s, light, skip, true, altitude);
 }
 
 /// The body whose reflected sunlight light `l` is (`LightSource::emitter`); MAX_BODIES for a sun.

@@ -55,7 +55,7 @@ fn step_source(i: u32, rel: Position, dir: Direction) -> StepSource {
         // The higher orders see another body's shadow spread over the air round p.
         var spread_others = Spectrum(1.0);
         if (SEVERAL_BODIES && scene.body_count != 1u && MULTIPLE_SCATTERING_MODE != MULTIPLE_SCATTERING_NONE) {
-            spread_others = filter_spread_light_through_atmospheres(use_tables, p, omega_s, l, i, shadow_spread_at(i, altitude));
+            spread_others = filter_spread_light_through_atmospheres(use_tables, p, omega_s, l, i, altitude);
         }
         if (MULTIPLE_SCATTERING_MODE == MULTIPLE_SCATTERING_APPROX) {
             s += approximate_multiple_scattering(a.approximate_multiple_scattering, i, altitude, medium.sigma_s, own * spread_others);
@@ -133,7 +133,7 @@ fn surface_radiance(i: u32, q_in: Position, toward_viewer: Direction) -> Spectru
             // The sky's light, scattered round q, sees another body's shadow spread.
             var spread_others = Spectrum(1.0);
             if (SEVERAL_BODIES && scene.body_count != 1u) {
-                spread_others = filter_spread_light_through_atmospheres(use_tables, q, omega_s, k, i, shadow_spread_at(i, length(q - body.centre.xyz) - body.atmosphere.bottom_radius));
+                spread_others = filter_spread_light_through_atmospheres(use_tables, q, omega_s, k, i, length(q - body.centre.xyz) - body.atmosphere.bottom_radius);
             }
             reflected += body.albedo.xyz / PI * ground_sky_irradiance(i, cos_s) * spread_others;
         }
