@@ -10,7 +10,8 @@ use crate::scattering::LightSource;
 use crate::scene::Body;
 use crate::solar_disc::LimbDarkening;
 use crate::transmittance::{
-    atmosphere_light_transmittance, beer_lambert, optical_depth, planet_blocks_ray, LIGHT_PATH_SEGMENTS,
+    atmosphere_light_transmittance, beer_lambert, integrate_dense_at_start, optical_depth, planet_blocks_ray,
+    LIGHT_PATH_SEGMENTS,
 };
 use crate::units::{Angle, Direction, Length, Position, Spectrum, PI};
 
@@ -101,7 +102,8 @@ fn angle_between(a: Direction, b: Direction) -> Angle {
 
 /// Offsets of `ShadowSpread`'s nodes, in units of its length ℓ: the middle of the near bin
 /// [0, ℓ], then the geometric middles of the bins [4^(k−1) ℓ, 4^k ℓ], k = 1..4. The last, at
-/// 128 ℓ (630 km in Earth's air), reaches the penumbra's light a third of the way out.
+/// 128 ℓ (630 km in `earth`'s air), reaches where a total eclipse's penumbra lets a sixth of the
+/// Sun through.
 pub const SHADOW_SPREAD_OFFSETS: [f64; 5] = [0.5, 2.0, 8.0, 32.0, 128.0];
 /// The share of the light without extinction each bin of `SHADOW_SPREAD_OFFSETS` holds, up to
 /// one factor: π/4 for the near bin, where the share grows as δ, and ln(4)/2 for each bin four
@@ -111,13 +113,13 @@ const LN_4: f64 = 2.0 * std::f64::consts::LN_2;
 /// The one fitted constant of `ShadowSpread`: the share of the air's transport optical depth
 /// that the spread light meets per mean scattering height it travels. Fitted to the `reference`
 /// path tracer on `solar-eclipse` (its brightness at 550 nm in ten directions within a factor
-/// 1.9, RMS 0.16 in log₁₀; 0.6 gives 0.19, 0.7 gives 0.25) and checked on a lower sun and a
-/// smaller umbra (`tests/solar_eclipse.rs`). Below 1, as the path along a slant of the plane-parallel argument
-/// overstates the air a diffuse light meets: it also reaches round the shadow's side.
+/// 1.9, RMS 0.16 in log₁₀; 0.6 and 0.7 give about 0.19 and 0.25) and checked on a lower sun and a
+/// smaller umbra (`tests/solar_eclipse.rs`). Below 1: the plane-parallel argument's slant path
+/// overstates the air a diffuse light crosses, which also reaches round the shadow's sides.
 pub const SHADOW_SPREAD_DEPTH_SHARE: f64 = 0.5;
-/// Segments of `transport_optical_depth_above`: midpoints crowded toward the dense bottom of the
-/// column, within 1 % of the closed form for an exponential profile with 16.
-pub const SHADOW_SPREAD_SEGMENTS: usize = 16;
+/// Segments of `spread_optical_depth_above` (4 Gauss–Legendre nodes each): within 1 % of the
+/// closed form for a 1.2 km exponential profile in a 100 km shell with 8.
+pub const SHADOW_SPREAD_SEGMENTS: usize = 8;
 
 /// Where the light that a point scatters a second time was scattered the first time, as a
 /// kernel over horizontal distance δ: a shadow smaller than its reach (the Moon's umbra, 200 km
@@ -151,8 +153,7 @@ impl ShadowSpread {
     /// `mean_scattering_height`).
     pub fn at(atmosphere: &Atmosphere, mean_scattering_height: Length, altitude: Length) -> Self {
         let length = mean_scattering_height.max(1.0);
-        let (scattering, absorption) = transport_optical_depth_above(atmosphere, altitude);
-        let tau = Spectrum::splat(scattering.element_sum() / 3.0) + absorption;
+        let tau = spread_optical_depth_above(atmosphere, altitude);
         let mut offsets_m = [0.0; 5];
         let mut weights = [Spectrum::ZERO; 5];
         let mut total = Spectrum::ZERO;
@@ -215,31 +216,23 @@ fn limb_direction(rel: Position, omega: Direction, radius: f64) -> Direction {
     (u * (1.0 - sin_a * sin_a).sqrt() + v * sin_a).normalize()
 }
 
-/// The vertical transport optical depth above `altitude` to the top, in two parts:
-/// (∫ σ_s (1 − ḡ) dz, ∫ σ_a dz). Light an aerosol scatters forward, within its peak, goes on as
-/// if unscattered (the similarity relation of diffuse transport). Midpoints crowded
-/// quadratically toward the dense bottom of the column.
-pub fn transport_optical_depth_above(atmosphere: &Atmosphere, altitude: Length) -> (Spectrum, Spectrum) {
+/// The optical depth above `altitude` to the top that the spread light meets (`ShadowSpread`),
+/// a transport depth: the scattering part ∫ σ_s (1 − ḡ) dz as its mean over the channels
+/// (scattering moves diffuse light rather than removing it, and an aerosol's forward peak goes
+/// on as if unscattered: the similarity relation), the absorption ∫ σ_a dz per channel.
+/// Gauss–Legendre segments crowded quadratically toward the dense bottom of the column.
+pub fn spread_optical_depth_above(atmosphere: &Atmosphere, altitude: Length) -> Spectrum {
     let thickness = atmosphere.thickness();
     let z0 = altitude.clamp(0.0, thickness);
-    let span = thickness - z0;
-    let n = SHADOW_SPREAD_SEGMENTS;
-    let (mut tau, mut tau_a) = (Spectrum::ZERO, Spectrum::ZERO);
-    for k in 0..n {
-        let (u0, u1) = (k as f64 / n as f64, (k + 1) as f64 / n as f64);
-        let (s0, s1) = (span * u0 * u0, span * u1 * u1);
-        let z = z0 + 0.5 * (s0 + s1);
-        let (mut sigma, mut sa) = (Spectrum::ZERO, Spectrum::ZERO);
+    integrate_dense_at_start(z0, thickness, SHADOW_SPREAD_SEGMENTS, &mut |z| {
+        let (mut scattering, mut absorption) = (Spectrum::ZERO, Spectrum::ZERO);
         for c in &atmosphere.constituents {
             let rho = c.density.density(z, thickness);
-            let sigma_s = Atmosphere::constituent_scattering(c) * rho;
-            sigma += sigma_s * (Spectrum::ONE - c.phase.mean_cosine());
-            sa += c.absorption * rho;
+            scattering += Atmosphere::constituent_scattering(c) * (Spectrum::ONE - c.phase.mean_cosine()) * rho;
+            absorption += c.absorption * rho;
         }
-        tau += sigma * (s1 - s0);
-        tau_a += sa * (s1 - s0);
-    }
-    (tau, tau_a)
+        Spectrum::splat(scattering.element_sum() / 3.0) + absorption
+    })
 }
 
 /// `filter_light_through_atmospheres` for the light that `x` scatters a second time or more
@@ -310,4 +303,79 @@ fn filter_light_through_bodies(
         }
     }
     t
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::atmosphere::Constituent;
+    use crate::density::DensityProfile;
+    use crate::phase::PhaseFunction;
+    use crate::units::KM;
+
+    /// One exponential constituent of scale height `h`, σ_s `beta` at the ground, phase `phase`,
+    /// absorption `alpha`.
+    fn exponential(h: f64, beta: f64, alpha: f64, phase: PhaseFunction) -> Atmosphere {
+        Atmosphere {
+            bottom_radius: 6360.0 * KM,
+            top_radius: 6460.0 * KM,
+            constituents: vec![Constituent {
+                name: "air".into(),
+                density: DensityProfile::Exponential { scale_height_m: h },
+                scattering: Spectrum::splat(beta),
+                absorption: Spectrum::splat(alpha),
+                phase,
+                strength: 1.0,
+                spectral: None,
+                optical_depth_550nm: None,
+            }],
+            refraction: None,
+            refraction_table: Default::default(),
+            approximate_multiple_scattering: Default::default(),
+        }
+    }
+
+    /// Against the closed form (σ_s (1 − g) + σ_a) H e^(−z/H) (1 − e^(−(top − z)/H)), an
+    /// aerosol's forward peak taken out of its scattering, within 1 % from the ground to 30 km
+    /// (`SHADOW_SPREAD_SEGMENTS`); and the mean scattering height of an exponential is H.
+    #[test]
+    fn spread_depth_and_mean_height_match_the_closed_forms() {
+        let (h, beta, alpha, g) = (1200.0, 7.5e-5, 0.8e-5, 0.7);
+        let a = exponential(h, beta, alpha, PhaseFunction::HenyeyGreenstein { g: Spectrum::splat(g) });
+        for z in [0.0, 2.0 * KM, 10.0 * KM, 30.0 * KM] {
+            let column = h * (-z / h).exp() * (1.0 - (-(a.thickness() - z) / h).exp());
+            let (got, want) = (spread_optical_depth_above(&a, z).x, (beta * (1.0 - g) + alpha) * column);
+            assert!((got / want - 1.0).abs() < 0.01, "at {z} m: {got} against {want}");
+        }
+        let air = exponential(8000.0, 1.36e-5, 0.0, PhaseFunction::Rayleigh);
+        // The shell's top at 12.5 H trims the moment by 12.5 e^(−12.5) / (1 − e^(−12.5)) of H.
+        assert!((air.mean_scattering_height() / 8000.0 - 1.0).abs() < 1e-3, "{}", air.mean_scattering_height());
+    }
+
+    /// The kernel's weights sum to 1 in every channel; a shadow far wider than the kernel's
+    /// reach (a penumbra of the Sun behind a body 100 times the Moon's size) is spread into the
+    /// point's own visibility within 1 %, and outside every penumbra nothing is shadowed.
+    #[test]
+    fn the_kernel_sums_to_one_and_leaves_wide_shadows_as_they_are() {
+        let air = exponential(8000.0, 1.36e-5, 0.0, PhaseFunction::Rayleigh);
+        let height = air.mean_scattering_height();
+        let spread = ShadowSpread::at(&air, height, 1.0 * KM);
+        let total: Spectrum = spread.weights.iter().copied().sum();
+        assert!((total - Spectrum::ONE).abs().max_element() < 1e-12, "{total:?}");
+        let ld = LimbDarkening::solar([680.0, 550.0, 440.0]);
+        let (alpha_s, radius, d): (f64, f64, f64) = (0.2667f64.to_radians(), 1.737e8, 3.5e10);
+        let alpha_b = (radius / d).asin();
+        let omega_s = Direction::Z;
+        for theta in [alpha_b - 0.5 * alpha_s, alpha_b, alpha_b + 0.5 * alpha_s, alpha_b + 2.0 * alpha_s] {
+            // The body's centre `theta` from the sun as seen from the point.
+            let to_body = Direction::new(theta.sin(), 0.0, theta.cos());
+            let rel = -to_body * d;
+            let local = Spectrum::ONE - ld.covered_fraction(alpha_s, alpha_b, theta);
+            let spread_visible = ShadowSpread::visible_fraction(&|| spread, radius, rel, omega_s, alpha_s, &ld);
+            assert!(
+                (spread_visible - local).abs().max_element() < 0.01,
+                "θ {theta}: {spread_visible:?} against {local:?}"
+            );
+        }
+    }
 }

@@ -22,7 +22,7 @@ pub const LIGHT_PATH_SEGMENTS: usize = 24;
 
 /// ∫ f(t) dt over [a, b] in `n` Gauss–Legendre segments whose widths grow quadratically away from
 /// `a` (dense at `a`, where the caller puts the densest air).
-fn integrate_dense_at_start(a: f64, b: f64, n: usize, f: &mut impl FnMut(f64) -> Spectrum) -> Spectrum {
+pub(crate) fn integrate_dense_at_start(a: f64, b: f64, n: usize, f: &mut impl FnMut(f64) -> Spectrum) -> Spectrum {
     let mut sum = Spectrum::ZERO;
     if n == 0 || a == b {
         return sum;

@@ -51,8 +51,8 @@ fn sky(scene: &Scene, mode: MultipleScatteringMode, path: RenderPath, dirs: &[Di
 /// outside and carried in, by the view ray from afar near the horizon and by the higher orders
 /// everywhere. Without the spread the LUT path's zenith is black (the tables' higher orders
 /// then follow the point's own sunlight, none) and its horizon a tenth of the path tracer's.
-/// Measured (path tracer at 1 % standard error): at 550 nm 2.02, 1.17 and 0.99 times the path
-/// tracer toward the zenith, 20° up and 3° up; red over blue 0.43, 0.46 and 0.62 of its (the
+/// Measured (path tracer at 1 % standard error): at 550 nm 2.00, 1.16 and 0.98 times the path
+/// tracer toward the zenith, 20° up and 3° up; red over blue 0.43, 0.46 and 0.63 of its (the
 /// spread light comes out too blue: its reach is one mean over the channels). Bounds: a factor
 /// 2.5 in brightness and 3 in colour, that error with room for the path tracer's 2 % here.
 #[test]

@@ -149,40 +149,43 @@ struct ShadowSpread {
     weights: array<Spectrum, 5>,
 }
 
-/// `transport_optical_depth_above`: (∫ σ_s (1 − ḡ) dz, ∫ σ_a dz) from `altitude` to the top of
-/// body `atmosphere`'s shell, by midpoints crowded toward the bottom.
-struct TransportDepth {
-    scattering: Spectrum,
-    absorption: Spectrum,
-}
-
-fn transport_optical_depth_above(atmosphere: u32, altitude: Length) -> TransportDepth {
+/// `spread_optical_depth_above`: the transport depth from `altitude` to the top of body
+/// `atmosphere`'s shell, the scattering ∫ σ_s (1 − ḡ) dz as its channels' mean, the absorption
+/// per channel; Gauss–Legendre segments crowded toward the bottom.
+fn spread_optical_depth_above(atmosphere: u32, altitude: Length) -> Spectrum {
     let a = &scene.bodies[atmosphere].atmosphere;
     let thickness = thickness(atmosphere);
     let z0 = clamp(altitude, 0.0, thickness);
     let span = thickness - z0;
-    var out = TransportDepth(Spectrum(0.0), Spectrum(0.0));
+    var tau = Spectrum(0.0);
     for (var k = 0u; k < SHADOW_SPREAD_SEGMENTS; k++) {
         let u0 = f32(k) / f32(SHADOW_SPREAD_SEGMENTS);
         let u1 = f32(k + 1u) / f32(SHADOW_SPREAD_SEGMENTS);
         let s0 = span * u0 * u0;
         let s1 = span * u1 * u1;
-        let z = z0 + 0.5 * (s0 + s1);
-        for (var c = 0u; c < a.constituent_count; c++) {
-            let constituent = &a.constituents[c];
-            let rho = density(constituent.density, z, thickness);
-            out.scattering += constituent.scattering.xyz * (Spectrum(1.0) - constituent.mean_cosine.xyz) * (rho * (s1 - s0));
-            out.absorption += constituent.absorption.xyz * (rho * (s1 - s0));
+        let half = 0.5 * (s1 - s0);
+        let mid = z0 + 0.5 * (s0 + s1);
+        for (var n = 0u; n < 4u; n++) {
+            let node = GAUSS_LEGENDRE_4[n];
+            let z = mid + half * node.x;
+            var scattering = Spectrum(0.0);
+            var absorption = Spectrum(0.0);
+            for (var c = 0u; c < a.constituent_count; c++) {
+                let constituent = &a.constituents[c];
+                let rho = density(constituent.density, z, thickness);
+                scattering += constituent.scattering.xyz * (Spectrum(1.0) - constituent.mean_cosine.xyz) * rho;
+                absorption += constituent.absorption.xyz * rho;
+            }
+            tau += (Spectrum(dot(scattering, Spectrum(1.0 / 3.0))) + absorption) * (node.y * half);
         }
     }
-    return out;
+    return tau;
 }
 
 /// `ShadowSpread::at` for a point at `altitude` in body `atmosphere`'s air.
 fn shadow_spread_at(atmosphere: u32, altitude: Length) -> ShadowSpread {
     let spread_length = max(scene.bodies[atmosphere].atmosphere.vertical_scattering_optical_depth.w, 1.0);
-    let depth = transport_optical_depth_above(atmosphere, altitude);
-    let tau = Spectrum(dot(depth.scattering, Spectrum(1.0 / 3.0))) + depth.absorption;
+    let tau = spread_optical_depth_above(atmosphere, altitude);
     var out: ShadowSpread;
     var total = Spectrum(0.0);
     for (var k = 0u; k < 5u; k++) {
