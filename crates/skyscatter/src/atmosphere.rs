@@ -524,3 +524,34 @@ mod tests {
         assert_eq!(again, scene);
     }
 }
+
+/// Atmospheres for the unit tests of the modules that integrate through one.
+#[cfg(test)]
+pub(crate) mod test_support {
+    use super::{Atmosphere, Constituent};
+    use crate::density::DensityProfile;
+    use crate::phase::PhaseFunction;
+    use crate::units::{Spectrum, KM};
+
+    /// Earth's shell (6360–6460 km) holding one exponential constituent of scale height `h`,
+    /// σ_s `beta` and σ_a `alpha` at the ground, with `phase`.
+    pub fn exponential(h: f64, beta: f64, alpha: f64, phase: PhaseFunction) -> Atmosphere {
+        Atmosphere {
+            bottom_radius: 6360.0 * KM,
+            top_radius: 6460.0 * KM,
+            constituents: vec![Constituent {
+                name: "air".into(),
+                density: DensityProfile::Exponential { scale_height_m: h },
+                scattering: Spectrum::splat(beta),
+                absorption: Spectrum::splat(alpha),
+                phase,
+                strength: 1.0,
+                spectral: None,
+                optical_depth_550nm: None,
+            }],
+            refraction: None,
+            refraction_table: Default::default(),
+            approximate_multiple_scattering: Default::default(),
+        }
+    }
+}

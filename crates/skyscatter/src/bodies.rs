@@ -308,32 +308,9 @@ fn filter_light_through_bodies(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::atmosphere::Constituent;
-    use crate::density::DensityProfile;
+    use crate::atmosphere::test_support::exponential;
     use crate::phase::PhaseFunction;
     use crate::units::KM;
-
-    /// One exponential constituent of scale height `h`, σ_s `beta` at the ground, phase `phase`,
-    /// absorption `alpha`.
-    fn exponential(h: f64, beta: f64, alpha: f64, phase: PhaseFunction) -> Atmosphere {
-        Atmosphere {
-            bottom_radius: 6360.0 * KM,
-            top_radius: 6460.0 * KM,
-            constituents: vec![Constituent {
-                name: "air".into(),
-                density: DensityProfile::Exponential { scale_height_m: h },
-                scattering: Spectrum::splat(beta),
-                absorption: Spectrum::splat(alpha),
-                phase,
-                strength: 1.0,
-                spectral: None,
-                optical_depth_550nm: None,
-            }],
-            refraction: None,
-            refraction_table: Default::default(),
-            approximate_multiple_scattering: Default::default(),
-        }
-    }
 
     /// Against the closed form (σ_s (1 − g) + σ_a) H e^(−z/H) (1 − e^(−(top − z)/H)), an
     /// aerosol's forward peak taken out of its scattering, within 1 % from the ground to 30 km

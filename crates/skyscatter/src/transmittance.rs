@@ -112,29 +112,11 @@ pub fn atmosphere_light_transmittance(atmosphere: &Atmosphere, x: Position, omeg
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::atmosphere::Constituent;
-    use crate::density::DensityProfile;
     use crate::phase::PhaseFunction;
     use crate::units::{DEG, KM};
 
     fn exponential_atmosphere(h: f64, beta: f64) -> Atmosphere {
-        Atmosphere {
-            bottom_radius: 6360.0 * KM,
-            top_radius: 6460.0 * KM,
-            constituents: vec![Constituent {
-                name: "air".into(),
-                density: DensityProfile::Exponential { scale_height_m: h },
-                scattering: Spectrum::splat(beta),
-                absorption: Spectrum::ZERO,
-                phase: PhaseFunction::Rayleigh,
-                strength: 1.0,
-                spectral: None,
-                optical_depth_550nm: None,
-            }],
-            refraction: None,
-            refraction_table: Default::default(),
-            approximate_multiple_scattering: Default::default(),
-        }
+        crate::atmosphere::test_support::exponential(h, beta, 0.0, PhaseFunction::Rayleigh)
     }
 
     #[test]
