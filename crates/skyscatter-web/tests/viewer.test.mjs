@@ -230,18 +230,17 @@ test('the screenshot button downloads the picture as a PNG', async () => {
 
 test('automatic exposure meters a moonlit night as brightly as the day, and sits in the URL', async () => {
   const mean = (px) => px.reduce((s, p) => s + (p[0] + p[1] + p[2]) / 3, 0) / px.length;
-  const day = await open('?preset=earth&auto_exposure=on');
-  const night = await open('?preset=earth-moonlit&auto_exposure=on');
-  try {
-    const [d, n] = [mean(await picture(day)), mean(await picture(night))];
-    // Metered to one key: within a factor 1.5 (the CLI's PNGs of the same scenes are within 1.1).
-    assert.ok(n > 20 && Math.max(d / n, n / d) < 1.5, `metered day ${d}, night ${n}`);
-    const state = await night.evaluate(() => window.skyscatter.state());
-    assert.equal(state.auto_exposure, 'on');
-  } finally {
-    await day.close();
-    await night.close();
-  }
+  const metered = async (preset) => {
+    await page.locator('#preset').selectOption(preset);
+    await page.locator('[data-key="auto_exposure"] select').selectOption('on');
+    return mean(await picture());
+  };
+  const d = await metered('earth');
+  const n = await metered('earth-moonlit');
+  // Metered to one key: within a factor 1.5 (the CLI's PNGs of the same scenes are within 1.1).
+  assert.ok(n > 20 && Math.max(d / n, n / d) < 1.5, `metered day ${d}, night ${n}`);
+  assert.match(page.url(), /auto_exposure=on/);
+  assert.equal(await status(), '');
 });
 
 test('every preset loads and draws', async () => {
