@@ -411,9 +411,9 @@ pub fn scene_uniforms(
 pub struct ToneMap {
     /// xyz: the white point (the sun's colour, mean 1).
     pub white_point: [f32; 4],
-    /// x: the curve's input per unit radiance (metered into it where automatic); y: 1 where
-    /// the exposure is metered (`ToneMap::auto_exposure`); z: the fixed exposure, which
-    /// metering falls back on where no sample is lit.
+    /// x: the curve's input per unit radiance (automatic exposure meters into it, on the host's
+    /// word: `record_display`, `record_picture_meter`); z: the fixed exposure, which metering
+    /// falls back on where no sample is lit.
     pub exposure: [f32; 4],
 }
 
@@ -421,10 +421,7 @@ impl From<&skyscatter::render::ToneMap> for ToneMap {
     fn from(t: &skyscatter::render::ToneMap) -> Self {
         let w = t.white_point;
         let e = t.exposure as f32;
-        Self {
-            white_point: [w.x as f32, w.y as f32, w.z as f32, 0.0],
-            exposure: [e, f32::from(u8::from(t.auto_exposure)), e, 0.0],
-        }
+        Self { white_point: [w.x as f32, w.y as f32, w.z as f32, 0.0], exposure: [e, 0.0, e, 0.0] }
     }
 }
 

@@ -315,23 +315,20 @@ impl Atmosphere {
     /// (σ̄_s the channels' mean): H for an exponential profile of scale height H. It sets the
     /// reach of the light a point scatters a second time (`bodies::ShadowSpread`). units: m.
     pub fn mean_scattering_height(&self) -> Length {
-        // Midpoints on a grid fine next to the thinnest profile in use (an aerosol's 1.2 km).
-        const SAMPLES: usize = 4096;
         let thickness = self.thickness();
-        let dz = thickness / SAMPLES as f64;
-        let (mut moment, mut column) = (0.0, 0.0);
-        for k in 0..SAMPLES {
-            let z = (k as f64 + 0.5) * dz;
-            let sigma_s: f64 = self
-                .constituents
-                .iter()
-                .map(|c| Self::constituent_scattering(c).element_sum() / 3.0 * c.density.density(z, thickness))
-                .sum();
-            moment += z * sigma_s;
-            column += sigma_s;
-        }
-        if column > 0.0 {
-            moment / column
+        // x: the moment ∫ z σ̄_s dz, y: the column ∫ σ̄_s dz, by one quadrature (the renderer
+        // uploads this with every frame's uniforms).
+        let integrals =
+            crate::transmittance::integrate_dense_at_start(0.0, thickness, MEAN_HEIGHT_SEGMENTS, &mut |z| {
+                let sigma_s: f64 = self
+                    .constituents
+                    .iter()
+                    .map(|c| Self::constituent_scattering(c).element_sum() / 3.0 * c.density.density(z, thickness))
+                    .sum();
+                Spectrum::new(z * sigma_s, sigma_s, 0.0)
+            });
+        if integrals.y > 0.0 {
+            integrals.x / integrals.y
         } else {
             0.0
         }
@@ -524,6 +521,10 @@ mod tests {
         assert_eq!(again, scene);
     }
 }
+
+/// Gauss–Legendre segments of `mean_scattering_height`, crowded toward the ground: within 10⁻⁴
+/// of H for exponential profiles from a 1.2 km aerosol to 8 km air in a 100 km shell.
+const MEAN_HEIGHT_SEGMENTS: usize = 16;
 
 /// Atmospheres for the unit tests of the modules that integrate through one.
 #[cfg(test)]

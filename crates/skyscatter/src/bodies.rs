@@ -87,17 +87,21 @@ fn blocked_fraction(
     alpha_s: Angle,
     limb_darkening: &LimbDarkening,
 ) -> Spectrum {
-    if d <= radius {
-        return Spectrum::ONE;
+    match occulter_angles(radius, rel, d, omega_s) {
+        Some((alpha_b, theta)) => limb_darkening.covered_fraction(alpha_s, alpha_b, theta),
+        None => Spectrum::ONE,
     }
-    let to_centre = -rel / d;
-    let alpha_b = (radius / d).asin();
-    limb_darkening.covered_fraction(alpha_s, alpha_b, angle_between(to_centre, omega_s))
 }
 
-/// 2 asin(|a − b|/2): the angle between unit vectors without acos' loss near 1.
-fn angle_between(a: Direction, b: Direction) -> Angle {
-    2.0 * (0.5 * (a - b).length()).min(1.0).asin()
+/// A sphere of `radius` at distance `d` (`rel` from its centre to the observer) seen against
+/// the light along `omega_s`: its angular radius α_b and its centre's angle θ from the light's;
+/// `None` from inside it. θ as 2 asin(|a − b|/2), without acos' loss near 1.
+fn occulter_angles(radius: f64, rel: Position, d: f64, omega_s: Direction) -> Option<(Angle, Angle)> {
+    if d <= radius {
+        return None;
+    }
+    let theta = 2.0 * (0.5 * (-rel / d - omega_s).length()).min(1.0).asin();
+    Some(((radius / d).asin(), theta))
 }
 
 /// Offsets of `ShadowSpread`'s nodes, in units of its length ℓ: the middle of the near bin
@@ -188,11 +192,9 @@ impl ShadowSpread {
         limb_darkening: &LimbDarkening,
     ) -> Spectrum {
         let d = rel.length();
-        if d <= radius {
+        let Some((alpha_b, theta)) = occulter_angles(radius, rel, d, omega_s) else {
             return Spectrum::ZERO;
-        }
-        let alpha_b = (radius / d).asin();
-        let theta = angle_between(-rel / d, omega_s);
+        };
         if theta >= alpha_s + alpha_b {
             return Spectrum::ONE;
         }

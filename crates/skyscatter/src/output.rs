@@ -105,27 +105,24 @@ fn write_png(
 ) -> Result<(), Error> {
     let (w, h) = renderer.size();
     let mut bytes = Vec::with_capacity(w as usize * h as usize * 3);
+    // The exposure metered from the whole picture needs its radiance held (12 bytes a pixel)
+    // before any of it is mapped; a fixed one maps each strip as it comes.
+    let mut held = Vec::with_capacity(if tone_map.auto_exposure { w as usize * h as usize } else { 0 });
     let mut y = 0;
-    if tone_map.auto_exposure {
-        // The exposure depends on the whole picture: hold its radiance (12 bytes a pixel), meter
-        // it, then map it.
-        let mut pixels = Vec::with_capacity(w as usize * h as usize);
-        while y < h {
-            let y1 = (y + STRIP_ROWS).min(h);
-            pixels.extend(renderer.render_rows(y, y1, cancel)?);
-            progress(y1 as u64);
-            y = y1;
-        }
-        let tone_map = tone_map.metered(&pixels, w, h);
-        bytes.extend(pixels.iter().flat_map(|&px| tone_map.apply(px)));
-    }
     while y < h {
         let y1 = (y + STRIP_ROWS).min(h);
-        for px in renderer.render_rows(y, y1, cancel)? {
-            bytes.extend_from_slice(&tone_map.apply(px));
+        let rows = renderer.render_rows(y, y1, cancel)?;
+        if tone_map.auto_exposure {
+            held.extend(rows);
+        } else {
+            bytes.extend(rows.iter().flat_map(|&px| tone_map.apply(px)));
         }
         progress(y1 as u64);
         y = y1;
+    }
+    if tone_map.auto_exposure {
+        let tone_map = tone_map.metered(&held, w, h);
+        bytes.extend(held.iter().flat_map(|&px| tone_map.apply(px)));
     }
     image::save_buffer_with_format(temp, &bytes, w, h, image::ColorType::Rgb8, image::ImageFormat::Png)
         .map_err(|e| Error::Output(format!("{}: {e}", temp.display())))

@@ -351,13 +351,13 @@ impl Context {
                     // The reference mode adds every higher order by path tracing after the march.
                     MultipleScatteringMode::None | MultipleScatteringMode::Reference => {}
                     MultipleScatteringMode::Approx => {
-                        let others = spread_others();
+                        let spread = spread_others();
                         s += approximate_multiple_scattering(
                             &atmosphere.approximate_multiple_scattering,
                             atmosphere,
                             altitude,
                             medium.sigma_s,
-                            own * others,
+                            own * spread,
                         );
                         if let Some(tables) = own_tables {
                             // The ground straight below: its sun and sky light, and the air between.
@@ -371,7 +371,7 @@ impl Context {
                                 body.albedo,
                                 e_ground,
                                 below.min(Spectrum::ONE),
-                            ) * others;
+                            ) * spread;
                         }
                     }
                     MultipleScatteringMode::Lut => {

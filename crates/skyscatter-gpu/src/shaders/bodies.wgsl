@@ -76,10 +76,14 @@ fn blocked_fraction(radius: Length, rel: Position, d: Length, omega_s: Direction
     if (d <= radius) {
         return Spectrum(1.0);
     }
-    let to_centre = -rel / d;
-    let alpha_b = asin(radius / d);
-    let theta = 2.0 * asin(min(0.5 * length(to_centre - omega_s), 1.0));
-    return covered_fraction(limb_darkening, alpha_s, alpha_b, theta);
+    let angles = occulter_angles(radius, rel, d, omega_s);
+    return covered_fraction(limb_darkening, alpha_s, angles.x, angles.y);
+}
+
+/// `occulter_angles` outside the sphere (d > radius): (α_b, θ), its angular radius and its
+/// centre's angle from the light's direction.
+fn occulter_angles(radius: Length, rel: Position, d: Length, omega_s: Direction) -> vec2<f32> {
+    return vec2<f32>(asin(radius / d), 2.0 * asin(min(0.5 * length(-rel / d - omega_s), 1.0)));
 }
 
 /// The direction from `rel` grazing the sphere of `radius`, in the plane of ω and the centre.
@@ -122,14 +126,13 @@ fn filter_light_through_bodies(use_tables: bool, x: Position, omega_s: Direction
             if (d <= b.centre.w) {
                 t = Spectrum(0.0);
             } else {
-                let alpha_b = asin(b.centre.w / d);
-                let theta = 2.0 * asin(min(0.5 * length(-rel / d - omega_s), 1.0));
-                if (theta < sun_angular_radius + alpha_b) {
+                let angles = occulter_angles(b.centre.w, rel, d, omega_s);
+                if (angles.y < sun_angular_radius + angles.x) {
                     if (!have_kernel) {
                         kernel = shadow_spread_at(skip, altitude);
                         have_kernel = true;
                     }
-                    t *= spread_visible_fraction(kernel, d, theta, alpha_b, sun_angular_radius, limb_darkening);
+                    t *= spread_visible_fraction(kernel, d, angles.y, angles.x, sun_angular_radius, limb_darkening);
                 }
             }
         } else {
@@ -156,28 +159,18 @@ fn spread_optical_depth_above(atmosphere: u32, altitude: Length) -> Spectrum {
     let a = &scene.bodies[atmosphere].atmosphere;
     let thickness = thickness(atmosphere);
     let z0 = clamp(altitude, 0.0, thickness);
-    let span = thickness - z0;
     var tau = Spectrum(0.0);
-    for (var k = 0u; k < SHADOW_SPREAD_SEGMENTS; k++) {
-        let u0 = f32(k) / f32(SHADOW_SPREAD_SEGMENTS);
-        let u1 = f32(k + 1u) / f32(SHADOW_SPREAD_SEGMENTS);
-        let s0 = span * u0 * u0;
-        let s1 = span * u1 * u1;
-        let half = 0.5 * (s1 - s0);
-        let mid = z0 + 0.5 * (s0 + s1);
-        for (var n = 0u; n < 4u; n++) {
-            let node = GAUSS_LEGENDRE_4[n];
-            let z = mid + half * node.x;
-            var scattering = Spectrum(0.0);
-            var absorption = Spectrum(0.0);
-            for (var c = 0u; c < a.constituent_count; c++) {
-                let constituent = &a.constituents[c];
-                let rho = density(constituent.density, z, thickness);
-                scattering += constituent.scattering.xyz * (Spectrum(1.0) - constituent.mean_cosine.xyz) * rho;
-                absorption += constituent.absorption.xyz * rho;
-            }
-            tau += (Spectrum(dot(scattering, Spectrum(1.0 / 3.0))) + absorption) * (node.y * half);
+    for (var i = 0u; i < 4u * SHADOW_SPREAD_SEGMENTS; i++) {
+        let q = dense_node(i, SHADOW_SPREAD_SEGMENTS, thickness - z0);
+        var scattering = Spectrum(0.0);
+        var absorption = Spectrum(0.0);
+        for (var c = 0u; c < a.constituent_count; c++) {
+            let constituent = &a.constituents[c];
+            let rho = density(constituent.density, z0 + q.x, thickness);
+            scattering += constituent.scattering.xyz * (Spectrum(1.0) - constituent.mean_cosine.xyz) * rho;
+            absorption += constituent.absorption.xyz * rho;
         }
+        tau += (Spectrum(dot(scattering, Spectrum(1.0 / 3.0))) + absorption) * q.y;
     }
     return tau;
 }

@@ -16,7 +16,7 @@ fn extinction_along(atmosphere: u32, x: Position, omega: Direction, t: Length) -
 
 /// τ = ∫ σ_t ds along x + t ω for t in [t0, t1], in `segments` Gauss–Legendre segments crowded
 /// quadratically toward the line's lowest point (clamped to the segment), where the densest air
-/// is. (The Rust `integrate_dense_at_start` closure is written out for each side.)
+/// is, each side by `dense_node`.
 fn optical_depth(atmosphere: u32, x: Position, omega: Direction, t0: Length, t1: Length, segments: u32) -> Spectrum {
     if (t1 <= t0) {
         return Spectrum(0.0);
@@ -30,37 +30,32 @@ fn optical_depth(atmosphere: u32, x: Position, omega: Direction, t0: Length, t1:
     if (t_m > t0) {
         // Mirrored: from t_m backwards, so the dense end comes first.
         let n = max(n_before, 1u);
-        let len = t_m - t0;
-        for (var i = 0u; i < n; i++) {
-            let u0 = f32(i) / f32(n);
-            let u1 = f32(i + 1u) / f32(n);
-            let s0 = len * u0 * u0;
-            let s1 = len * u1 * u1;
-            let half = 0.5 * (s1 - s0);
-            let mid = 0.5 * (s0 + s1);
-            for (var k = 0u; k < 4u; k++) {
-                let node = GAUSS_LEGENDRE_4[k];
-                tau += extinction_along(atmosphere, x, omega, t_m - (mid + half * node.x)) * (node.y * half);
-            }
+        for (var i = 0u; i < 4u * n; i++) {
+            let q = dense_node(i, n, t_m - t0);
+            tau += extinction_along(atmosphere, x, omega, t_m - q.x) * q.y;
         }
     }
     if (t1 > t_m) {
         let n = max(n_after, 1u);
-        let len = t1 - t_m;
-        for (var i = 0u; i < n; i++) {
-            let u0 = f32(i) / f32(n);
-            let u1 = f32(i + 1u) / f32(n);
-            let s0 = t_m + len * u0 * u0;
-            let s1 = t_m + len * u1 * u1;
-            let half = 0.5 * (s1 - s0);
-            let mid = 0.5 * (s0 + s1);
-            for (var k = 0u; k < 4u; k++) {
-                let node = GAUSS_LEGENDRE_4[k];
-                tau += extinction_along(atmosphere, x, omega, mid + half * node.x) * (node.y * half);
-            }
+        for (var i = 0u; i < 4u * n; i++) {
+            let q = dense_node(i, n, t1 - t_m);
+            tau += extinction_along(atmosphere, x, omega, t_m + q.x) * q.y;
         }
     }
     return tau;
+}
+
+/// Node i of the 4 n Gauss–Legendre nodes of `integrate_dense_at_start` over [0, len]: n
+/// segments crowded quadratically toward 0, 4 nodes each. (position, weight).
+fn dense_node(i: u32, n: u32, len: f32) -> vec2<f32> {
+    let segment = i / 4u;
+    let u0 = f32(segment) / f32(n);
+    let u1 = f32(segment + 1u) / f32(n);
+    let s0 = len * u0 * u0;
+    let s1 = len * u1 * u1;
+    let half = 0.5 * (s1 - s0);
+    let node = GAUSS_LEGENDRE_4[i % 4u];
+    return vec2<f32>(0.5 * (s0 + s1) + half * node.x, node.y * half);
 }
 
 /// T = e^(−τ) per channel.

@@ -158,7 +158,7 @@ struct DepthProjection {
 
 /// `ToneMap` (render.rs) for a display target: white_point.xyz the sun's colour with mean 1
 /// (1 for a photometric picture); exposure.x the curve's input per unit radiance (metered into
-/// it by `exposure_meter.wgsl` where exposure.y is 1), z the fixed exposure.
+/// it by `exposure_meter.wgsl` where the frame's exposure is automatic), z the fixed exposure.
 struct ToneMap {
     white_point: vec4<f32>,
     exposure: vec4<f32>,
