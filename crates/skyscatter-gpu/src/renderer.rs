@@ -401,7 +401,9 @@ impl SkyRenderer {
         let transmittance = table(
             device,
             "transmittance LUT",
-            extent(TRANSMITTANCE_LUT_WIDTH, TRANSMITTANCE_LUT_HEIGHT, layers),
+            // Each body's, then each body's through its air less the forward peaks
+            // (`transmittance_lut.wgsl`).
+            extent(TRANSMITTANCE_LUT_WIDTH, TRANSMITTANCE_LUT_HEIGHT, 2 * layers),
             d2,
             array,
         );
@@ -855,7 +857,12 @@ impl SkyRenderer {
         let (w, h) = (frame.uniforms.camera.width, frame.uniforms.camera.height);
         match pass {
             Pass::TransmittanceLut => {
-                ((TRANSMITTANCE_LUT_WIDTH as u32).div_ceil(g), (TRANSMITTANCE_LUT_HEIGHT as u32).div_ceil(g), bodies)
+                // The second half builds the layers of the air less its forward peaks.
+                (
+                    (TRANSMITTANCE_LUT_WIDTH as u32).div_ceil(g),
+                    (TRANSMITTANCE_LUT_HEIGHT as u32).div_ceil(g),
+                    2 * bodies,
+                )
             }
             Pass::FirstGroundOrder | Pass::GroundOrderEven | Pass::GroundOrderOdd => {
                 (GROUND_IRRADIANCE_SIZE as u32, bodies, 1)

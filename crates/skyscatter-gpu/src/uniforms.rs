@@ -48,6 +48,12 @@ pub struct Constituent {
     pub mean_cosine: [f32; 4],
     /// xyz: the λ₂ with which it passes on a quadrupole (`PhaseFunction::quadrupole_transfer`).
     pub quadrupole_transfer: [f32; 4],
+    /// xyz: the share f of its scattering that stays in the sun's beam, its forward peak
+    /// (`PhaseFunction::forward_peak`).
+    pub forward_peak: [f32; 4],
+    /// xyz: the value its phase is clipped at to take the peak out
+    /// (`PhaseFunction::forward_peak_clip`; f32::MAX for none). units: sr⁻¹.
+    pub forward_peak_clip: [f32; 4],
 }
 
 #[repr(C)]
@@ -282,6 +288,11 @@ fn atmosphere(a: &skyscatter::atmosphere::Atmosphere) -> Atmosphere {
             phase: phase_function(&c.phase),
             mean_cosine: v4(c.phase.mean_cosine(), 0.0),
             quadrupole_transfer: v4(c.phase.quadrupole_transfer(), 0.0),
+            forward_peak: v4(c.phase.forward_peak(), 0.0),
+            forward_peak_clip: v4(
+                c.phase.forward_peak_clip().min(skyscatter::units::Spectrum::splat(f32::MAX as f64)),
+                0.0,
+            ),
         };
     }
     out
@@ -457,7 +468,7 @@ pub fn host_layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> 
     vec![
         host_layout!(DensityProfile: params, kind, pad0, pad1, pad2),
         host_layout!(PhaseFunction: g, kind, pad0, pad1, pad2),
-        host_layout!(Constituent: density, scattering, absorption, phase, mean_cosine, quadrupole_transfer),
+        host_layout!(Constituent: density, scattering, absorption, phase, mean_cosine, quadrupole_transfer, forward_peak, forward_peak_clip),
         host_layout!(Refraction: refractivity_at_ground, scale_height, rho_ground, rho_top),
         host_layout!(LimbDarkening: coefficients),
         host_layout!(ApproximateMultipleScattering: min_scattering, min_light_transmittance, gain, height_exponent, light_tint, pad0, pad1, pad2),

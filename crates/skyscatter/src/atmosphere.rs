@@ -304,6 +304,23 @@ impl Atmosphere {
         s
     }
 
+    /// The atmosphere the sun's beam crosses when it carries its forward peaks
+    /// (`PhaseFunction::forward_peak`): each constituent's scattering less its peak's share f,
+    /// σ_t′ = σ_t − f σ_s, since light scattered into the peak goes on with the beam. The
+    /// peaks' share of a path's optical depth, (τ − τ′)/τ, is `AtmosphereTables::peak_share`.
+    pub fn with_forward_peaks_in_the_beam(&self) -> Atmosphere {
+        let mut beam = self.clone();
+        for c in &mut beam.constituents {
+            c.scattering *= Spectrum::ONE - c.phase.forward_peak();
+        }
+        beam
+    }
+
+    /// Whether any constituent has a forward peak (`PhaseFunction::forward_peak`).
+    pub fn has_forward_peak(&self) -> bool {
+        self.constituents.iter().any(|c| c.phase.forward_peak().max_element() > 0.0)
+    }
+
     /// Vertical scattering optical depth of the whole shell, τ_s = Σ_c β_c ∫ρ_c dh, in closed
     /// form per channel.
     pub fn vertical_scattering_optical_depth(&self) -> Spectrum {

@@ -24,6 +24,7 @@ use crate::lut::{
     ray_intersects_ground, transmittance_uv_from_r_mu, Table2, GROUND_IRRADIANCE_SIZE, MULTIPLE_SCATTERING_LUT_HEIGHT,
     MULTIPLE_SCATTERING_LUT_WIDTH, TRANSMITTANCE_LUT_HEIGHT, TRANSMITTANCE_LUT_WIDTH,
 };
+use crate::phase::clip_forward_peak;
 use crate::transmittance::{beer_lambert, optical_depth, LIGHT_PATH_SEGMENTS};
 use crate::units::{Direction, Length, Number, Position, Spectrum, PI};
 
@@ -138,19 +139,32 @@ pub struct AtmosphereTables {
     /// E_sky(μ_s)/E_sun on the ground, μ_s from −1 to 1 at texel centres: every order of the
     /// sky's light, the ground's returns included.
     pub ground_irradiance: Vec<Spectrum>,
+    /// The forward peaks' share s = f τ_s / τ_t of the optical depth to the top boundary at
+    /// (r, μ) (`Atmosphere::with_forward_peaks_in_the_beam`), the layout of `transmittance`:
+    /// from it, the light the peaks keep in the sun's beam (`forward_peak_light`). Kept as the
+    /// share, a smooth function of (r, μ), rather than as e^(−τ′), which underflows f32 where the
+    /// beam grazes the ground. 0 where the air has no forward peak.
+    pub peak_share: Table2,
 }
 
 impl AtmosphereTables {
-    /// Build all tables for `atmosphere` over a ground of `albedo`: the transmittance, then the
-    /// scattering orders one by one (`ScatteringOrders`).
+    /// Build all tables for `atmosphere` over a ground of `albedo`: the transmittance and the
+    /// forward peaks' share of its optical depths, then the scattering orders one by one
+    /// (`ScatteringOrders`).
     pub fn build(atmosphere: &Atmosphere, albedo: Spectrum) -> Self {
         let transmittance = build_transmittance_lut(atmosphere);
+        let peak_share = if atmosphere.has_forward_peak() {
+            build_forward_peak_share_lut(atmosphere)
+        } else {
+            Table2::new(TRANSMITTANCE_LUT_WIDTH, TRANSMITTANCE_LUT_HEIGHT)
+        };
         let mut tables = Self {
             bottom_radius: atmosphere.bottom_radius,
             top_radius: atmosphere.top_radius,
             transmittance,
             multiple_scattering: OrderTable::new(MULTIPLE_SCATTERING_LUT_WIDTH, MULTIPLE_SCATTERING_LUT_HEIGHT),
             ground_irradiance: vec![Spectrum::ZERO; GROUND_IRRADIANCE_SIZE],
+            peak_share,
         };
         let orders = ScatteringOrders::build(atmosphere, albedo, &tables);
         tables.multiple_scattering = orders.psi;
@@ -198,6 +212,46 @@ impl AtmosphereTables {
         self.transmittance.sample(u, v)
     }
 
+    /// The forward peaks' share of the extinction along the beam to (r, μ), f τ_s / τ_t
+    /// (`peak_share`). A straight ray below the horizon takes the horizon's share: the beam that
+    /// arrives there is refracted round the limb (`forward_peak_light`), and 0 would switch the
+    /// peaks' light off and on across the terminator.
+    #[inline]
+    pub fn forward_peak_share(&self, r: Length, mu: Number) -> Spectrum {
+        let r = r.clamp(self.bottom_radius, self.top_radius);
+        let mu_horizon = -(1.0 - (self.bottom_radius / r).powi(2)).max(0.0).sqrt();
+        let (u, v) = transmittance_uv_from_r_mu(self.bottom_radius, self.top_radius, r, mu.max(mu_horizon));
+        self.peak_share.sample(u, v)
+    }
+
+    /// The light the forward peaks keep in a beam that arrives with transmittance `t` at
+    /// (r, μ), per unit sun irradiance: the light they scattered once along the way, t f τ_s =
+    /// t s ln(1/t), s the peaks' share of the extinction (`forward_peak_share`). The `lut` mode
+    /// scatters it toward the camera with the true phase functions, as the beam, and the first
+    /// scattering order takes it with the beam (`ScatteringOrders`). `t` is the beam's own
+    /// transmittance, bent by refraction or cut by a limb as it may be: the peaks' light follows
+    /// the beam's path, whose optical depth is ln(1/t).
+    ///
+    /// Once, not as δ-M's transmittance T′ = e^(fτ) t would have it: along the limb, where the
+    /// beam crosses hundreds of kilometres of haze (f τ_s of 5 and more at sunset), light
+    /// forward-scattered again and again drifts off the beam's line and a sphere's paths let it
+    /// out, where δ-M's plane-parallel beam keeps all of it; t s ln(1/t) is at most s/e of the
+    /// sun's light. On the thin paths of a day sky the two agree.
+    #[inline]
+    pub fn forward_peak_light(&self, t: Spectrum, r: Length, mu: Number) -> Spectrum {
+        let s = self.forward_peak_share(r, mu);
+        let once = |t: f64, s: f64| if t > 0.0 && s > 0.0 { t * s * -t.min(1.0).ln() } else { 0.0 };
+        Spectrum::new(once(t.x, s.x), once(t.y, s.y), once(t.z, s.z))
+    }
+
+    /// The sun's beam at (r, μ) with the light its forward peaks keep in it, T + T s ln(1/T)
+    /// (`forward_peak_light`), 0 for rays that hit the ground.
+    #[inline]
+    pub fn peak_transmittance_to_top(&self, r: Length, mu: Number) -> Spectrum {
+        let t = self.transmittance_to_top(r, mu);
+        t + self.forward_peak_light(t, r, mu)
+    }
+
     /// Ψ_ms lookup, interpolated in the logarithm. units: sr⁻¹.
     ///
     /// Through twilight Ψ_ms and E_sky fall by about e per degree of the sun's depression (four
@@ -236,6 +290,13 @@ impl AtmosphereTables {
     #[inline]
     pub fn ground_direct_irradiance(&self, mu_s: Number) -> Spectrum {
         self.transmittance_to_top(self.bottom_radius, mu_s) * mu_s.max(0.0)
+    }
+
+    /// The beam's irradiance on the ground with the light its forward peaks keep in it
+    /// (`peak_transmittance_to_top`).
+    #[inline]
+    pub fn ground_peak_irradiance(&self, mu_s: Number) -> Spectrum {
+        self.peak_transmittance_to_top(self.bottom_radius, mu_s) * mu_s.max(0.0)
     }
 }
 
@@ -390,6 +451,28 @@ pub const MAX_SCATTERING_ORDERS: usize = 24;
 /// 1.12 / 1.06 / 0.94 and 1.20 / 1.06 / 0.90, and the CDISORT validation's worst direction
 /// from 3.3 % to 2.4 % at the ground and from 2.6 % to 1.5 % at the top (`tests/twilight.rs`,
 /// `validate`).
+///
+/// A forward phase's peak (dust, haze: g ≈ 0.6–0.8) is narrower than any field these moments
+/// can hold. Gathered into the mean of L_1, the aureole it makes round the sun was scattered on
+/// as if it came from everywhere, and Mars' dusty sky 90° from the sun came out 13–15 % bluer
+/// than the reference path tracer's (blue/red 0.606 against 0.526 under a sun 30° up: the
+/// peak is wider in the red). So the peak stays in the sun's beam, as in δ-M (Wiscombe 1977)
+/// and in DISORT's single-scattering correction (Nakajima & Tanaka 1988): each phase's share
+/// f = λ₂ (`PhaseFunction::forward_peak`) goes on with the beam, which arrives as
+/// T + T s ln(1/T) (s the peaks' share of the path's optical depth, `forward_peak_light`: their
+/// light scattered once on the way); L_1 is the rest of the single scattering, each phase
+/// clipped at its peak (`PhaseFunction::forward_peak_clip`: the phase's own value at every
+/// wider angle); the camera's march scatters the peaks' light with the true phases, as it does
+/// the beam (`Context::in_scattering`); the later orders see the air as it is; and E_sky takes
+/// the peaks' light on the ground, since the renderer lights the ground with the beam's own T.
+/// Measured against the reference: Mars' blue/red at 90° 0.529 against 0.526 (sun 30°), 0.553
+/// against 0.545 (20°), 0.476 against 0.472 (60°). δ-M's own pair, σ_s(1 − f) with a
+/// Henyey–Greenstein phase of mean cosine (g − f)/(1 − f) throughout, gave Mars the same but
+/// sends 20–35 % more light sideways than the phase between 90° and 150°: the twilight zenith
+/// 12° below the horizon came out 1.31× the reference's in the red (1.21× with the clipped
+/// phase and the air as it is after the first order) and the sky's light on the ground 3.7 % low
+/// against CDISORT. And its e^(fτ) beam is plane-parallel: along the limb, f τ_s reaches 5 at
+/// sunset and the sky round the sun came out many times too bright.
 pub struct ScatteringOrders {
     /// Σ_{n≥2} of the orders' light: Ψ_ms, its dipole and its quadrupole.
     pub psi: OrderTable,
@@ -511,7 +594,8 @@ fn moment_ratio(a: Spectrum, b: Spectrum, bound: f64) -> Spectrum {
 /// What lights the ground in a ray's L_n: E_{n−1}.
 #[derive(Clone, Copy)]
 enum GroundLight<'a> {
-    /// The sun's direct irradiance, E_0.
+    /// The sun's direct irradiance with its forward peaks' light, E_0 = T (1 + f τ_s) μ⁺
+    /// (`peak_transmittance_to_top`).
     Direct,
     /// An order's irradiance table (ground-irradiance layout).
     Table(&'a [Spectrum]),
@@ -520,11 +604,23 @@ enum GroundLight<'a> {
 impl ScatteringOrders {
     pub fn build(atmosphere: &Atmosphere, albedo: Spectrum, tables: &AtmosphereTables) -> Self {
         let (w, h) = (MULTIPLE_SCATTERING_LUT_WIDTH, MULTIPLE_SCATTERING_LUT_HEIGHT);
-        // L_1: G_2 from the sunlight scattered once and the direct light the ground reflects.
-        let mut g = gather_order(atmosphere, tables, albedo, OrderSource::Sun, GroundLight::Direct, FIRST_ORDER_SPHERE);
-        let mut e_previous = ground_order(atmosphere, tables, OrderSource::Sun);
+        // L_1: G_2 from the sunlight scattered once out of the beam (the forward peaks keep
+        // their light in it) and the direct light, the peaks' with it, the ground reflects.
+        let clip: Vec<Spectrum> = atmosphere.constituents.iter().map(|c| c.phase.forward_peak_clip()).collect();
+        let sun = OrderSource::Sun(&clip);
+        let mut g = gather_order(atmosphere, tables, albedo, sun, GroundLight::Direct, FIRST_ORDER_SPHERE);
+        let mut e_previous = ground_order(atmosphere, tables, sun);
         let mut psi = vec![Moments::default(); w * h];
-        let mut e_sky = e_previous.clone();
+        // E_sky: the peaks' light on the ground is the sky's to the renderer, which lights the
+        // ground with the beam's own transmittance (the orders had it with E_0).
+        let mut e_sky: Vec<Spectrum> = e_previous
+            .iter()
+            .enumerate()
+            .map(|(k, e)| {
+                let mu_s = ground_irradiance_mu_s(k);
+                *e + (tables.ground_peak_irradiance(mu_s) - tables.ground_direct_irradiance(mu_s)).max(Spectrum::ZERO)
+            })
+            .collect();
         let mut mean_sum_previous = Spectrum::ZERO;
         let mut e_last = Vec::new();
         let add = |psi: &mut [Moments], g: &OrderTable, weight: Spectrum| {
@@ -576,8 +672,9 @@ const HIGHER_ORDER_SPHERE: (usize, usize) = (HIGHER_ORDER_MU_SAMPLES, HIGHER_ORD
 /// The source of the rays of one order.
 #[derive(Clone, Copy)]
 enum OrderSource<'a> {
-    /// Sunlight scattered once (true phase functions): L_1.
-    Sun,
+    /// Sunlight scattered once out of the beam: L_1, each constituent's phase clipped at its
+    /// forward peak (`PhaseFunction::forward_peak_clip`, one value per constituent).
+    Sun(&'a [Spectrum]),
     /// Order n's light around each point, scattered on (`OrderTable::source`): L_n.
     Order(&'a OrderTable),
 }
@@ -642,7 +739,11 @@ fn order_radiance(
     ground: GroundLight,
 ) -> (Spectrum, Spectrum) {
     let (ray_source, phase) = match source {
-        OrderSource::Sun => (RaySource::Sun, atmosphere.phase_values(omega.dot(omega_s))),
+        OrderSource::Sun(clip) => {
+            let nu = omega.dot(omega_s);
+            let phase = atmosphere.phase_values(nu);
+            (RaySource::Sun, phase.into_iter().zip(clip).map(|(p, c)| clip_forward_peak(p, *c, nu)).collect())
+        }
         // The order's source is per unit σ_s (`OrderTable::source`): `sample`'s σ_s p is unused.
         OrderSource::Order(order) => (RaySource::Order(order), vec![Spectrum::ONE; atmosphere.constituents.len()]),
     };
@@ -650,7 +751,7 @@ fn order_radiance(
     let Some(g) = hit else { return (l, Spectrum::ZERO) };
     let mu_g = g.dot(omega_s) / g.length();
     let e = match ground {
-        GroundLight::Direct => tables.ground_direct_irradiance(mu_g),
+        GroundLight::Direct => tables.ground_peak_irradiance(mu_g),
         GroundLight::Table(e) => sample_mu_s_log_table(e, mu_g),
     };
     let reflected = throughput * e * albedo / PI;
@@ -724,6 +825,25 @@ pub fn build_transmittance_lut(atmosphere: &Atmosphere) -> Table2 {
     })
 }
 
+/// The forward peaks' share of the optical depth to the top at each texel's (r, μ): (τ − τ′)/τ,
+/// τ′ that of the air less its peaks (`AtmosphereTables::peak_share`); 0 where τ = 0.
+pub fn build_forward_peak_share_lut(atmosphere: &Atmosphere) -> Table2 {
+    let (rb, rt) = (atmosphere.bottom_radius, atmosphere.top_radius);
+    let beam = atmosphere.with_forward_peaks_in_the_beam();
+    Table2::from_fn(TRANSMITTANCE_LUT_WIDTH, TRANSMITTANCE_LUT_HEIGHT, |u, v| {
+        let (r, mu) = r_mu_from_transmittance_uv(rb, rt, u, v);
+        let x = Position::new(0.0, 0.0, r);
+        let omega = Direction::new((1.0 - mu * mu).max(0.0).sqrt(), 0.0, mu);
+        let Some((_, t1)) = ray_sphere_intersections(x, omega, Position::ZERO, rt) else {
+            return Spectrum::ZERO;
+        };
+        let tau = optical_depth(atmosphere, x, omega, 0.0, t1.max(0.0), LIGHT_PATH_SEGMENTS);
+        let tau_less_peaks = optical_depth(&beam, x, omega, 0.0, t1.max(0.0), LIGHT_PATH_SEGMENTS);
+        let share = |t: f64, t_less: f64| if t > 0.0 { ((t - t_less) / t).clamp(0.0, 1.0) } else { 0.0 };
+        Spectrum::new(share(tau.x, tau_less_peaks.x), share(tau.y, tau_less_peaks.y), share(tau.z, tau_less_peaks.z))
+    })
+}
+
 /// Midpoints and lengths of `n` steps over [0, t_max] along a ray from radius-vector `x`, crowded
 /// quadratically toward the line's lowest point (clamped to the segment), like `optical_depth`.
 pub fn march_steps(x: Position, omega: Direction, t_max: Length, n: usize, mut f: impl FnMut(Length, Length)) {
@@ -767,7 +887,8 @@ pub fn integrate_step(source: Spectrum, sigma_t: Spectrum, step_transmittance: S
 /// What a planet ray gathers along its way.
 #[derive(Clone, Copy)]
 enum RaySource<'a> {
-    /// Sunlight scattered once, with the phase values given to the march.
+    /// Sunlight scattered once out of the beam (with its forward peaks' light,
+    /// `peak_transmittance_to_top`), with the phase values given to the march.
     Sun,
     /// An order's light around each point, scattered toward the ray's origin.
     Order(&'a OrderTable),
@@ -802,7 +923,7 @@ fn march_planet_ray(
         let medium = atmosphere.sample(r_p - rb, phase);
         let mu_s = p.dot(omega_s) / r_p;
         let source = match source {
-            RaySource::Sun => medium.sigma_s_phase * tables.transmittance_to_top(r_p, mu_s),
+            RaySource::Sun => medium.sigma_s_phase * tables.peak_transmittance_to_top(r_p, mu_s),
             // Toward x the light travels along −ω: a viewer at x looks along ω.
             RaySource::Order(order) => order.source(rb, rt, p, omega, omega_s, &medium),
         };

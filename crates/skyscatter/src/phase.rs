@@ -115,6 +115,66 @@ impl PhaseFunction {
         }
     }
 
+    /// The forward peak of a forward-peaked phase function, the share f of its scattering the
+    /// scattering orders send on with the sun's beam (`ScatteringOrders`): f = λ₂
+    /// (`second_moment`; g² for Henyey–Greenstein), the δ-M truncation's share (Wiscombe 1977).
+    /// 0 for the symmetric phases, which have none, and in channels where the phase leans
+    /// backward (ḡ ≤ 0: its peak, if any, is not along the beam). units: 1.
+    pub fn forward_peak(&self) -> Spectrum {
+        match self {
+            PhaseFunction::Isotropic | PhaseFunction::Rayleigh => Spectrum::ZERO,
+            PhaseFunction::HenyeyGreenstein { .. } | PhaseFunction::CornetteShanks { .. } => {
+                let (lambda_2, g) = (self.second_moment(), self.mean_cosine());
+                Spectrum::new(
+                    if g.x > 0.0 { lambda_2.x } else { 0.0 },
+                    if g.y > 0.0 { lambda_2.y } else { 0.0 },
+                    if g.z > 0.0 { lambda_2.z } else { 0.0 },
+                )
+            }
+        }
+    }
+
+    /// The value p_c at which the phase is clipped to take out its forward peak: min(p, p_c) in
+    /// the forward hemisphere (ν > 0; p behind it, `clip_forward_peak`) scatters 1 − f
+    /// (`forward_peak`) and equals p at every angle wider than the peak, so the
+    /// light it sends sideways and back is the phase's own. (δ-M's truncated Henyey–Greenstein
+    /// phase of mean cosine (g − f)/(1 − f) sends 20–35 % more than p between 90° and 150° for
+    /// g = 0.7, which made the twilight zenith's red 10 % brighter.) Found by bisection on
+    /// ∫_{ν>μ_c} (p − p(μ_c)) dω = f. `f64::INFINITY` (no clip) where f = 0. units: sr⁻¹.
+    pub fn forward_peak_clip(&self) -> Spectrum {
+        let f = self.forward_peak();
+        let mut clip = Spectrum::splat(f64::INFINITY);
+        for c in 0..3 {
+            if f[c] <= 0.0 {
+                continue;
+            }
+            let p = |nu: f64| self.evaluate(nu)[c];
+            // ∫ over ν ∈ [μ_c, 1] with ν = 1 − (1 − μ_c) u², nodes crowded toward the peak.
+            let removed = |mu_c: f64| {
+                let p_c = p(mu_c);
+                (0..PEAK_CLIP_NODES)
+                    .map(|i| {
+                        let u = (i as f64 + 0.5) / PEAK_CLIP_NODES as f64;
+                        let d_nu = 2.0 * (1.0 - mu_c) * u / PEAK_CLIP_NODES as f64;
+                        (p(1.0 - (1.0 - mu_c) * u * u) - p_c).max(0.0) * 2.0 * PI * d_nu
+                    })
+                    .sum::<f64>()
+            };
+            // `removed` falls from 1 − 4π min p at μ_c = −1 to 0 at μ_c = 1.
+            let (mut lo, mut hi) = (-1.0f64, 1.0f64);
+            for _ in 0..PEAK_CLIP_BISECTIONS {
+                let mid = 0.5 * (lo + hi);
+                if removed(mid) > f[c] {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            clip[c] = p(0.5 * (lo + hi));
+        }
+        clip
+    }
+
     /// The asymmetry parameters, if any, for validation.
     pub fn asymmetry(&self) -> Option<Spectrum> {
         match self {
@@ -123,6 +183,23 @@ impl PhaseFunction {
         }
     }
 }
+
+/// A phase value `p` at ν = cos θ with its forward peak clipped at `clip`
+/// (`PhaseFunction::forward_peak_clip`): only the forward hemisphere, where the peak is, so a
+/// nearly symmetric phase keeps its backward lobe.
+#[inline]
+pub fn clip_forward_peak(p: Spectrum, clip: Spectrum, nu: Number) -> Spectrum {
+    if nu > 0.0 {
+        p.min(clip)
+    } else {
+        p
+    }
+}
+
+/// Nodes of `forward_peak_clip`'s integral (its error is below 10⁻⁴ of f) and its bisection
+/// steps (μ_c to 10⁻⁹).
+const PEAK_CLIP_NODES: usize = 128;
+const PEAK_CLIP_BISECTIONS: usize = 32;
 
 #[cfg(test)]
 mod tests {
@@ -206,6 +283,29 @@ mod tests {
     #[test]
     fn second_moment_is_the_legendre_moment() {
         check_legendre_moment("second_moment", |mu| 0.5 * (3.0 * mu * mu - 1.0), PhaseFunction::second_moment);
+    }
+
+    #[test]
+    fn the_clipped_phase_scatters_all_but_its_forward_peak() {
+        // ∫ min(p, p_c) dω = 1 − f, by Simpson's rule on a grid fine enough for the clip's kink
+        // (10⁻⁵), and the clipped phase is the phase itself from 90° on.
+        let phases = [
+            PhaseFunction::HenyeyGreenstein { g: Spectrum::new(0.63, 0.7, 0.8) },
+            PhaseFunction::CornetteShanks { g: Spectrum::new(0.5, 0.76, 0.85) },
+        ];
+        for phase in phases {
+            let (f, clip) = (phase.forward_peak(), phase.forward_peak_clip());
+            for c in 0..3 {
+                let kept = simpson(|mu| 2.0 * PI * clip_forward_peak(phase.evaluate(mu), clip, mu)[c], 20_000);
+                assert!((kept - (1.0 - f[c])).abs() < 1e-4, "{phase:?} channel {c}: kept {kept}, f {}", f[c]);
+                assert!(phase.evaluate(0.0)[c] < clip[c], "{phase:?} channel {c}: clipped at 90°");
+            }
+        }
+        assert_eq!(PhaseFunction::Rayleigh.forward_peak(), Spectrum::ZERO);
+        // A phase that leans backward has no forward peak to keep in the beam.
+        let backward = PhaseFunction::HenyeyGreenstein { g: Spectrum::new(-0.5, 0.0, 0.5) };
+        assert_eq!(backward.forward_peak(), Spectrum::new(0.0, 0.0, 0.25));
+        assert_eq!(PhaseFunction::Rayleigh.forward_peak_clip(), Spectrum::splat(f64::INFINITY));
     }
 
     #[test]

@@ -476,7 +476,7 @@ pub const METERING_GRID: (u32, u32) = (64, 36);
 /// default scene's picture (`earth`, the sun 10° up, 1 stop down) has at its fixed exposure
 /// (`tests/auto_exposure.rs`), so that daylight looks the same either way and a moonlit night as
 /// bright as the day.
-pub const AUTO_EXPOSURE_KEY: f64 = 0.43;
+pub const AUTO_EXPOSURE_KEY: f64 = 0.46;
 
 /// Radiance (W m⁻² sr⁻¹ nm⁻¹) to the curve's input at 0 EV: Bruneton's demo's exposure of 10 for
 /// spectral radiance, which puts a clear noon zenith near mid-grey.

@@ -376,6 +376,10 @@ impl Context {
                     }
                     MultipleScatteringMode::Lut => {
                         if let Some(tables) = own_tables {
+                            // The light the forward peaks kept in the beam, scattered as the beam
+                            // (`ScatteringOrders`), and the orders.
+                            let peak = tables.forward_peak_light(own, r, rel.dot(omega_s) / r);
+                            s += medium.sigma_s_phase * peak * others;
                             s += tables.multiple_scattering_source(rel, dir, omega_s, &medium) * spread_others();
                         }
                     }

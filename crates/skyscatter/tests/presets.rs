@@ -48,7 +48,7 @@ fn earth_luminance_distribution_is_the_cie_clear_sky() {
     // channels at 680/550/440 nm would not. The bound, 25 % RMS, tells a sky of type 12's shape
     // from one that is not: the old preset (aerosol 0.005, ground 0.3) missed it at 36.5 % with
     // a 30° sun, while the day-to-day turbidity of clear skies moves the figure by up to 10 %
-    // (optical depth 0.1 against 0.2). Measured: 10.8 % at a 30° sun, 16.9 % at 60°.
+    // (optical depth 0.1 against 0.2). Measured: 13.3 % at a 30° sun, 13.7 % at 60° (10.8 % and 16.9 % before the forward peak stayed in the sun's beam).
     for sun_elevation in [30.0f64, 60.0] {
         let mut scene = presets::scene("earth").unwrap();
         scene.suns[0].elevation_deg = sun_elevation;
@@ -120,16 +120,16 @@ fn mars_halo_is_pale_and_the_sky_butterscotch() {
     // The blue halo of Martian sunsets is pale (Curiosity's and the MER Pancam's images), and
     // the sky away from the sun butterscotch: blue/red about 1.5–2.5 within 5° of the sun, below
     // 0.6 at 90° from it. The old ad-hoc g(440 nm) = 0.86 gave 5.6–7.0 near the sun. Checked by
-    // day (sun 30° and 60°) on the preset's physics, the reference path tracer (measured 1.65 /
-    // 0.53 at 30°, 1.70 / 0.47 at 60°), and on the `lut` mode: its halo is the exact single
-    // scattering (1.69, 1.71), but its isotropic higher orders cannot hold the narrow multiply
-    // scattered aureole of this dust and put some of it 90° away, a sky 13–15 % bluer there than
-    // the reference's (0.607 at 30°, 0.532 at 60°; `ScatteringOrders`); the bound on that is
-    // 25 %, and the butterscotch target itself is met from 45° up.
+    // day (sun 20°, 30° and 60°) on the preset's physics, the reference path tracer, and on the
+    // `lut` mode, whose higher orders used to spread the dust's aureole over the whole sky (0.606
+    // against the reference's 0.526 at 30°, 0.532 against 0.472 at 60°) and now keep its forward
+    // peak in the sun's beam (`ScatteringOrders`): measured 0.550 / 0.545 at 20°, 0.526 / 0.526
+    // at 30°, 0.474 / 0.472 at 60°. The bound of 4 % on the difference leaves room for the
+    // reference's own noise (about 1 % per channel at 90°) and the orders' two-term field.
     let scene = presets::scene("mars").unwrap();
     let mut reference_scene = scene.clone();
     reference_scene.render.multiple_scattering = skyscatter::scene::MultipleScatteringMode::Reference;
-    for sun_el in [30.0, 60.0] {
+    for sun_el in [20.0, 30.0, 60.0] {
         let (near, far) = colour_ratios(&scene, sun_el);
         let (ref_near, ref_far) = colour_ratios(&reference_scene, sun_el);
         eprintln!(
@@ -139,11 +139,17 @@ fn mars_halo_is_pale_and_the_sky_butterscotch() {
         for halo in [near, ref_near] {
             assert!((1.5..=2.5).contains(&halo), "sun {sun_el}°: halo blue/red {halo}");
         }
-        assert!(ref_far < 0.6, "sun {sun_el}°: reference blue/red at 90° from the sun {ref_far}");
-        assert!(far < 1.25 * ref_far, "sun {sun_el}°: lut blue/red at 90° {far} against {ref_far}");
+        for (mode, ratio) in [("lut", far), ("reference", ref_far)] {
+            assert!(ratio < 0.6, "sun {sun_el}°: {mode} blue/red at 90° from the sun {ratio}");
+        }
+        assert!((far / ref_far - 1.0).abs() < 0.04, "sun {sun_el}°: lut blue/red at 90° {far} against {ref_far}");
     }
-    let (_, far) = colour_ratios(&scene, 45.0);
-    assert!(far < 0.6, "sun 45°: blue/red at 90° from the sun {far}");
+    // Lower and between: the lut mode alone (measured 0.576 at 10°, 0.497 at 45°).
+    for sun_el in [10.0, 45.0] {
+        let (_, far) = colour_ratios(&scene, sun_el);
+        eprintln!("mars, sun {sun_el}°: lut blue/red at 90° {far:.3}");
+        assert!(far < 0.6, "sun {sun_el}°: blue/red at 90° from the sun {far}");
+    }
 }
 
 #[test]

@@ -12,6 +12,17 @@ struct MediumSample {
     sigma_s_quadrupole: Spectrum,
 }
 
+/// Whether this invocation follows the sun's beam with the light its forward peaks keep in it
+/// (the first scattering order, `ScatteringOrders`): `transmittance_to_top` gives that beam,
+/// T (1 + f τ_s), and `set_ray_phase_values` clips each phase at its peak
+/// (`PhaseFunction::forward_peak_clip`). Every other pass sees the light as it is.
+var<private> forward_peaks_in_beam: bool = false;
+
+/// Whether `extinction` leaves out each constituent's forward peak, f σ_s
+/// (`Atmosphere::with_forward_peaks_in_the_beam`): set by the pass that builds the table of that
+/// air (`transmittance_lut`'s upper layers) and nowhere else.
+var<private> air_less_forward_peaks: bool = false;
+
 /// R_a − R_p. units: m.
 fn thickness(atmosphere: u32) -> Length {
     let a = &scene.bodies[atmosphere].atmosphere;
@@ -27,7 +38,8 @@ fn extinction(atmosphere: u32, altitude: Length) -> Spectrum {
         let constituent = &scene.bodies[atmosphere].atmosphere.constituents[c];
         let rho = density(constituent.density, altitude, thickness);
         if (rho > 0.0) {
-            sigma_t += (constituent.scattering.xyz + constituent.absorption.xyz) * rho;
+            let beam_scattering = select(Spectrum(1.0), 1.0 - constituent.forward_peak.xyz, air_less_forward_peaks);
+            sigma_t += (constituent.scattering.xyz * beam_scattering + constituent.absorption.xyz) * rho;
         }
     }
     return sigma_t;
@@ -62,6 +74,9 @@ var<private> ray_phase_values: array<array<Spectrum, MAX_CONSTITUENTS>, MAX_LIGH
 fn set_ray_phase_values(atmosphere: u32, light: u32, nu: Number) {
     let n = scene.bodies[atmosphere].atmosphere.constituent_count;
     for (var c = 0u; c < n; c++) {
-        ray_phase_values[light][c] = evaluate_phase(scene.bodies[atmosphere].atmosphere.constituents[c].phase, nu);
+        let constituent = &scene.bodies[atmosphere].atmosphere.constituents[c];
+        let p = evaluate_phase(constituent.phase, nu);
+        // Only the forward hemisphere, where the peak is (`clip_forward_peak`).
+        ray_phase_values[light][c] = select(p, min(p, constituent.forward_peak_clip.xyz), forward_peaks_in_beam && nu > 0.0);
     }
 }

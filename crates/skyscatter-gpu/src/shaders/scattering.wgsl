@@ -66,6 +66,9 @@ fn step_source(i: u32, rel: Position, dir: Direction) -> StepSource {
             let below = transmittance_to_top(i, a.bottom_radius, 1.0) / max(transmittance_to_top(i, r, 1.0), Spectrum(1e-30));
             s += approximate_ground_light(medium.sigma_s, body.albedo.xyz, e_ground, min(below, Spectrum(1.0))) * spread_others;
         } else if (MULTIPLE_SCATTERING_MODE == MULTIPLE_SCATTERING_LUT) {
+            // The light the forward peaks kept in the beam, scattered as the beam
+            // (`ScatteringOrders`), and the orders.
+            s += medium.sigma_s_phase * forward_peak_light(i, own, r, dot(rel, omega_s) / r) * others;
             s += multiple_scattering_source(i, rel, dir, omega_s, medium) * spread_others;
         }
         out.source += s * light.irradiance.xyz;

@@ -137,6 +137,9 @@ var<workgroup> partial_xz: array<vec3<f32>, MS_SPHERE_DIRECTIONS>;
 /// to the sums (`first`: starts them at 0). The sphere has `n_mu` × `n_phi` directions, one per
 /// invocation (`FIRST_ORDER_SPHERE`, `HIGHER_ORDER_SPHERE`).
 fn gather_order(group: vec3<u32>, lid: u32, source: u32, ground: u32, target_slot: u32, first: bool, n_mu: u32, n_phi: u32) {
+    // L_1 is the sunlight scattered out of the beam, which keeps the forward peaks
+    // (`ScatteringOrders::build`).
+    forward_peaks_in_beam = source == SUN_SOURCE;
     let layer = group.z;
     let valid = layer < scene.body_count && scene.bodies[layer].has_atmosphere != 0u;
     if (valid) {
@@ -234,6 +237,7 @@ var<workgroup> partial_irradiance: array<vec3<f32>, GROUND_IRRADIANCE_DIRECTIONS
 /// hemisphere direction. E_n from the order in slot `source` (or the sun, with the true phase
 /// functions) into ground slot `target_slot`, added to the sum (`first`: the sum starts at it).
 fn ground_order(group: vec3<u32>, lid: u32, source: u32, target_slot: u32, first: bool) {
+    forward_peaks_in_beam = source == SUN_SOURCE;
     let k = group.x;
     let layer = group.y;
     let valid = layer < scene.body_count && scene.bodies[layer].has_atmosphere != 0u;
@@ -265,7 +269,14 @@ fn ground_order(group: vec3<u32>, lid: u32, source: u32, target_slot: u32, first
         scattering_orders[ground_slot(layer, target_slot) + k] = vec4<f32>(e, 0.0);
         let sum = layer * ORDERS_STRIDE + GROUND_SUM + k;
         if (first) {
-            scattering_orders[sum] = vec4<f32>(e, 0.0);
+            // E_sky starts with the light the forward peaks keep in the beam: the orders had it
+            // with E_0, the renderer lights the ground with the beam's own transmittance
+            // (`ScatteringOrders::build`).
+            let rb = scene.bodies[layer].atmosphere.bottom_radius;
+            let mu_s = 2.0 * (f32(k) + 0.5) / f32(GROUND_IRRADIANCE_SIZE) - 1.0;
+            forward_peaks_in_beam = false;
+            let peak = forward_peak_light(layer, transmittance_to_top(layer, rb, mu_s), rb, mu_s) * max(mu_s, 0.0);
+            scattering_orders[sum] = vec4<f32>(e + peak, 0.0);
         } else {
             scattering_orders[sum] += vec4<f32>(e, 0.0);
         }

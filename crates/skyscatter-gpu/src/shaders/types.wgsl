@@ -48,6 +48,12 @@ struct Constituent {
     mean_cosine: vec4<f32>,
     /// xyz: the λ₂ with which it passes on a quadrupole (`PhaseFunction::quadrupole_transfer`).
     quadrupole_transfer: vec4<f32>,
+    /// xyz: the share f of its scattering that stays in the sun's beam, its forward peak
+    /// (`PhaseFunction::forward_peak`).
+    forward_peak: vec4<f32>,
+    /// xyz: the value its phase is clipped at to take the peak out
+    /// (`PhaseFunction::forward_peak_clip`; f32's largest for none). units: sr⁻¹.
+    forward_peak_clip: vec4<f32>,
 }
 
 /// `atmosphere::Refraction`, with the refractive radii ρ = n r of the ground and the top of
