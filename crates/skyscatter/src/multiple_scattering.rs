@@ -403,14 +403,15 @@ pub const MAX_SCATTERING_ORDERS: usize = 24;
 /// reflected and the quadrupole Q_n of all of it, `Moments`).
 ///
 /// L_n is the radiance after exactly n events (a scattering or a ground reflection); its
-/// source at a point, toward a viewer looking along v, is S_1 = Σ_c σ_s,c p_c(ν) T_sun (the
-/// true phase functions) and, for n ≥ 2, S_n = Σ_c σ_s,c (A_n + ḡ_c B⃗_n·v + λ₂,c vᵀQ_n v)
-/// (`gather_order`, `moments_source`):
+/// source at a point, toward a viewer looking along v, is S_1 = Σ_c σ_s,c p̃_c(ν) T̃_sun (the
+/// phase functions clipped at their forward peaks, the beam with the peaks' light; see below)
+/// and, for n ≥ 2, S_n = Σ_c σ_s,c (A_n + ḡ_c B⃗_n·v + λ₂,c vᵀQ_n v) (`gather_order`,
+/// `moments_source`):
 ///
 /// ```text
-///   L_n(x, ω) = ∫ T(x, y) S_n(y) dt + T(x, g) (a/π) E_{n−1}(g),   E_0 = T_sun μ_g⁺,
+///   L_n(x, ω) = ∫ T(x, y) S_n(y) dt + T(x, g) (a/π) E_{n−1}(g),   E_0 = T̃_sun μ_g⁺,
 ///   E_n(μ_s)  = ∫_up L_n μ dω                          (the ground's irradiance of order n)
-///   Ψ_ms = Σ_{n≥2} A_n,  Ψ⃗_B = Σ_{n≥2} B⃗_n,  E_sky = Σ_{n≥1} E_n.
+///   Ψ_ms = Σ_{n≥2} A_n,  Ψ⃗_B = Σ_{n≥2} B⃗_n,  E_sky = (T̃_sun − T_sun) μ_s⁺ + Σ_{n≥1} E_n.
 /// ```
 ///
 /// Hillaire sums the orders from the second on as L_2nd/(1 − f_ms), f_ms the share of isotropic

@@ -14,7 +14,7 @@ struct MediumSample {
 
 /// Whether this invocation follows the sun's beam with the light its forward peaks keep in it
 /// (the first scattering order, `ScatteringOrders`): `transmittance_to_top` gives that beam,
-/// T (1 + f τ_s), and `set_ray_phase_values` clips each phase at its peak
+/// T + T s ln(1/T) (`forward_peak_light`), and `set_ray_phase_values` clips each phase at its peak
 /// (`PhaseFunction::forward_peak_clip`). Every other pass sees the light as it is.
 var<private> forward_peaks_in_beam: bool = false;
 

@@ -234,8 +234,9 @@ fn moment_ratio(a: Spectrum, b: Spectrum, c: u32) -> Spectrum {
 var<workgroup> partial_irradiance: array<vec3<f32>, GROUND_IRRADIANCE_DIRECTIONS>;
 
 /// `ground_order`: one workgroup per ground-irradiance texel and layer, one invocation per
-/// hemisphere direction. E_n from the order in slot `source` (or the sun, with the true phase
-/// functions) into ground slot `target_slot`, added to the sum (`first`: the sum starts at it).
+/// hemisphere direction. E_n from the order in slot `source` (or the sun's beam, each phase
+/// clipped at its forward peak) into ground slot `target_slot`, added to the sum (`first`: the
+/// sum starts at it and the light the peaks keep in the beam).
 fn ground_order(group: vec3<u32>, lid: u32, source: u32, target_slot: u32, first: bool) {
     forward_peaks_in_beam = source == SUN_SOURCE;
     let k = group.x;
