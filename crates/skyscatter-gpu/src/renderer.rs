@@ -857,12 +857,7 @@ impl SkyRenderer {
         let (w, h) = (frame.uniforms.camera.width, frame.uniforms.camera.height);
         match pass {
             Pass::TransmittanceLut => {
-                // The second half builds the layers of the air less its forward peaks.
-                (
-                    (TRANSMITTANCE_LUT_WIDTH as u32).div_ceil(g),
-                    (TRANSMITTANCE_LUT_HEIGHT as u32).div_ceil(g),
-                    2 * bodies,
-                )
+                ((TRANSMITTANCE_LUT_WIDTH as u32).div_ceil(g), (TRANSMITTANCE_LUT_HEIGHT as u32).div_ceil(g), bodies)
             }
             Pass::FirstGroundOrder | Pass::GroundOrderEven | Pass::GroundOrderOdd => {
                 (GROUND_IRRADIANCE_SIZE as u32, bodies, 1)

@@ -814,35 +814,34 @@ pub fn exp_from_log_table(x: Spectrum) -> Spectrum {
 
 /// Transmittance LUT: exact optical depth to the top at each texel's (r, μ).
 pub fn build_transmittance_lut(atmosphere: &Atmosphere) -> Table2 {
-    let (rb, rt) = (atmosphere.bottom_radius, atmosphere.top_radius);
     Table2::from_fn(TRANSMITTANCE_LUT_WIDTH, TRANSMITTANCE_LUT_HEIGHT, |u, v| {
-        let (r, mu) = r_mu_from_transmittance_uv(rb, rt, u, v);
-        let x = Position::new(0.0, 0.0, r);
-        let omega = Direction::new((1.0 - mu * mu).max(0.0).sqrt(), 0.0, mu);
-        let Some((_, t1)) = ray_sphere_intersections(x, omega, Position::ZERO, rt) else {
-            return Spectrum::ONE;
-        };
-        beer_lambert(optical_depth(atmosphere, x, omega, 0.0, t1.max(0.0), LIGHT_PATH_SEGMENTS))
+        beer_lambert(texel_optical_depth(atmosphere, atmosphere, u, v))
     })
 }
 
 /// The forward peaks' share of the optical depth to the top at each texel's (r, μ): (τ − τ′)/τ,
 /// τ′ that of the air less its peaks (`AtmosphereTables::peak_share`); 0 where τ = 0.
 pub fn build_forward_peak_share_lut(atmosphere: &Atmosphere) -> Table2 {
-    let (rb, rt) = (atmosphere.bottom_radius, atmosphere.top_radius);
     let beam = atmosphere.with_forward_peaks_in_the_beam();
     Table2::from_fn(TRANSMITTANCE_LUT_WIDTH, TRANSMITTANCE_LUT_HEIGHT, |u, v| {
-        let (r, mu) = r_mu_from_transmittance_uv(rb, rt, u, v);
-        let x = Position::new(0.0, 0.0, r);
-        let omega = Direction::new((1.0 - mu * mu).max(0.0).sqrt(), 0.0, mu);
-        let Some((_, t1)) = ray_sphere_intersections(x, omega, Position::ZERO, rt) else {
-            return Spectrum::ZERO;
-        };
-        let tau = optical_depth(atmosphere, x, omega, 0.0, t1.max(0.0), LIGHT_PATH_SEGMENTS);
-        let tau_less_peaks = optical_depth(&beam, x, omega, 0.0, t1.max(0.0), LIGHT_PATH_SEGMENTS);
+        let tau = texel_optical_depth(atmosphere, atmosphere, u, v);
+        let tau_less_peaks = texel_optical_depth(atmosphere, &beam, u, v);
         let share = |t: f64, t_less: f64| if t > 0.0 { ((t - t_less) / t).clamp(0.0, 1.0) } else { 0.0 };
         Spectrum::new(share(tau.x, tau_less_peaks.x), share(tau.y, tau_less_peaks.y), share(tau.z, tau_less_peaks.z))
     })
+}
+
+/// The optical depth of `medium` to the top of `shell` along the ray of a transmittance-layout
+/// texel (u, v); 0 for a ray that misses the shell.
+fn texel_optical_depth(shell: &Atmosphere, medium: &Atmosphere, u: Number, v: Number) -> Spectrum {
+    let (rb, rt) = (shell.bottom_radius, shell.top_radius);
+    let (r, mu) = r_mu_from_transmittance_uv(rb, rt, u, v);
+    let x = Position::new(0.0, 0.0, r);
+    let omega = Direction::new((1.0 - mu * mu).max(0.0).sqrt(), 0.0, mu);
+    match ray_sphere_intersections(x, omega, Position::ZERO, rt) {
+        Some((_, t1)) => optical_depth(medium, x, omega, 0.0, t1.max(0.0), LIGHT_PATH_SEGMENTS),
+        None => Spectrum::ZERO,
+    }
 }
 
 /// Midpoints and lengths of `n` steps over [0, t_max] along a ray from radius-vector `x`, crowded

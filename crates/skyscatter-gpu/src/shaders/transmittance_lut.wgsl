@@ -1,13 +1,11 @@
 // Pass: the transmittance LUT of every body with an atmosphere (layer = body index), exact
 // optical depth to the top at each texel's (r, μ) (`build_transmittance_lut`), and the forward
 // peaks' share of that optical depth (layer MAX_BODIES + body index,
-// `build_forward_peak_share_lut`). Dispatched over twice the body count in z: the second half
-// builds the shares.
+// `build_forward_peak_share_lut`), both from one optical depth τ.
 
 @compute @workgroup_size(WORKGROUP_SIZE_2D, WORKGROUP_SIZE_2D, 1)
 fn build_transmittance_lut(@builtin(global_invocation_id) id: vec3<u32>) {
-    let share = id.z >= scene.body_count;
-    let layer = id.z - select(0u, scene.body_count, share);
+    let layer = id.z;
     if (id.x >= TRANSMITTANCE_LUT_WIDTH || id.y >= TRANSMITTANCE_LUT_HEIGHT || layer >= scene.body_count) {
         return;
     }
@@ -22,20 +20,14 @@ fn build_transmittance_lut(@builtin(global_invocation_id) id: vec3<u32>) {
     let mu = r_mu.y;
     let omega = Direction(sqrt(max((1.0 - mu) * (1.0 + mu), 0.0)), 0.0, mu);
     let s = ray_sphere_intersections(x, omega, Position(0.0), a.top_radius);
-    if (!share) {
-        var t = Spectrum(1.0);
-        if (s.hit) {
-            t = beer_lambert(optical_depth(layer, x, omega, 0.0, max(s.t_far, 0.0), LIGHT_PATH_SEGMENTS));
-        }
-        textureStore(transmittance_lut_out, id.xy, layer, vec4<f32>(t, 1.0));
-        return;
-    }
+    var tau = Spectrum(0.0);
     var peak_share = Spectrum(0.0);
     if (s.hit) {
-        let tau = optical_depth(layer, x, omega, 0.0, max(s.t_far, 0.0), LIGHT_PATH_SEGMENTS);
+        tau = optical_depth(layer, x, omega, 0.0, max(s.t_far, 0.0), LIGHT_PATH_SEGMENTS);
         air_less_forward_peaks = true;
         let tau_less_peaks = optical_depth(layer, x, omega, 0.0, max(s.t_far, 0.0), LIGHT_PATH_SEGMENTS);
         peak_share = select(Spectrum(0.0), clamp((tau - tau_less_peaks) / max(tau, Spectrum(1e-30)), Spectrum(0.0), Spectrum(1.0)), tau > Spectrum(0.0));
     }
+    textureStore(transmittance_lut_out, id.xy, layer, vec4<f32>(beer_lambert(tau), 1.0));
     textureStore(transmittance_lut_out, id.xy, MAX_BODIES + layer, vec4<f32>(peak_share, 1.0));
 }
