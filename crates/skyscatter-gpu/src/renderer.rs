@@ -33,7 +33,7 @@ use crate::uniforms::{scene_uniforms, validate_for_gpu, DepthProjection, SceneUn
 use glam::DVec3;
 use skyscatter::lut::SkyViewAzimuth;
 use skyscatter::night_vision::NightVision;
-use skyscatter::render::CameraRig;
+use skyscatter::render::{CameraRig, PixelRect};
 use skyscatter::scattering::LightSource;
 use skyscatter::scene::{RenderPath, Scene};
 use skyscatter::Error;
@@ -175,6 +175,9 @@ struct Frame {
     /// Whether the display meters the picture: its exposure (`Camera::auto_exposure`) or the
     /// eye's adaptation and acuity (any `NightVision` but `Off`).
     meters: bool,
+    /// On the LUT path, the rectangles of the picture that hold the lights' discs and the other
+    /// bodies (`disc_rects`), which `record_display` draws over its table-only pixels.
+    disc_rects: [Option<PixelRect>; MAX_LIGHTS + MAX_BODIES],
     /// Whether the eye's night vision is drawn (on or automatic): the rods' blur passes are
     /// recorded, dispatched by the counts the meter writes (`rod_blur.wgsl`), and the display
     /// pass mixes in the rod image.
@@ -202,6 +205,31 @@ impl RodImages {
             blurred: table_in(device, "night vision: rods blurred", size, d2, view, ROD_IMAGE_FORMAT),
         }
     }
+}
+
+/// The rectangles of `rig`'s picture that hold what `sky_view_radiance` draws over the sky-view
+/// table (`sky_view.wgsl`), from the uniforms the shader tests: each light's disc (the cone of
+/// chord² `centre_radiance.w` about its apparent centre) where the scene draws discs, and each
+/// body but the first (its angular radius about its centre) where there are several.
+fn disc_rects(u: &SceneUniforms, rig: &CameraRig) -> [Option<PixelRect>; MAX_LIGHTS + MAX_BODIES] {
+    let mut rects = [None; MAX_LIGHTS + MAX_BODIES];
+    let v3 = |v: [f32; 4]| glam::DVec3::new(f64::from(v[0]), f64::from(v[1]), f64::from(v[2]));
+    if u.sun_disc != 0 {
+        for (rect, disc) in rects.iter_mut().zip(&u.sky_view.discs).take(u.light_count as usize) {
+            let chord2 = f64::from(disc.centre_radiance[3]);
+            if chord2 > 0.0 {
+                // f32's round-off in the shader's test, 10⁻⁷ of the chord, is far inside the
+                // rectangle's margins.
+                *rect = rig.pixels_within(v3(disc.centre), 2.0 * (0.5 * chord2.sqrt()).min(1.0).asin());
+            }
+        }
+    }
+    for (rect, body) in rects[MAX_LIGHTS..].iter_mut().zip(&u.bodies).take(u.body_count as usize).skip(1) {
+        let (centre, radius) = (v3(body.centre), f64::from(body.centre[3]));
+        let d = centre.length();
+        *rect = if d > radius { rig.pixels_within(centre / d, (radius / d).asin()) } else { Some(rig.full_frame()) };
+    }
+    rects
 }
 
 /// The orders every atmosphere's tables sum on the GPU: the most any of the scene's needs
@@ -241,8 +269,17 @@ struct DisplayPass {
     layout: wgpu::BindGroupLayout,
     pipeline_layout: wgpu::PipelineLayout,
     formats: Vec<wgpu::TextureFormat>,
-    /// By target format, scene shape and what the eye sees (`Sight`).
-    pipelines: HashMap<(wgpu::TextureFormat, SceneShape, Sight), wgpu::RenderPipeline>,
+    /// By target format, scene shape, what the eye sees (`Sight`) and what is drawn (`Layer`).
+    pipelines: HashMap<(wgpu::TextureFormat, SceneShape, Sight, Layer), wgpu::RenderPipeline>,
+}
+
+/// What a display draw covers (`display_sky_view.wgsl`): the sky-view table over the whole
+/// target, or the whole pixel (the lights' discs and the other bodies besides) over the
+/// rectangles that hold those (`Frame::disc_rects`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+enum Layer {
+    Sky,
+    Discs,
 }
 
 /// What a display frame shows of night vision (`display_sky_view.wgsl`'s entry points): the
@@ -318,22 +355,28 @@ impl DisplayPass {
         Self { module, layout, pipeline_layout, formats: Vec::new(), pipelines: HashMap::new() }
     }
 
-    /// The fragment entry point for a frame of `shape` (its stars or none) and `sight`
+    /// The fragment entry point for a frame of `shape` (its stars or none), `sight` and `layer`
     /// (display_sky_view.wgsl: each reads only what its frame draws).
-    fn entry_point(shape: SceneShape, sight: Sight) -> &'static str {
-        match (shape.stars, sight) {
-            (false, Sight::Photopic) => "display_sky_view_fragment",
-            (false, Sight::Rods) => "display_sky_view_rods_fragment",
-            (false, Sight::RodsBlurred) => "display_sky_view_rods_blurred_fragment",
-            (true, Sight::Photopic) => "display_sky_view_stars_fragment",
-            (true, Sight::Rods) => "display_sky_view_stars_rods_fragment",
-            (true, Sight::RodsBlurred) => "display_sky_view_stars_rods_blurred_fragment",
+    fn entry_point(shape: SceneShape, sight: Sight, layer: Layer) -> &'static str {
+        match (layer, shape.stars, sight) {
+            (Layer::Sky, false, Sight::Photopic) => "display_sky_fragment",
+            (Layer::Sky, false, Sight::Rods) => "display_sky_rods_fragment",
+            (Layer::Sky, false, Sight::RodsBlurred) => "display_sky_rods_blurred_fragment",
+            (Layer::Sky, true, Sight::Photopic) => "display_sky_stars_fragment",
+            (Layer::Sky, true, Sight::Rods) => "display_sky_stars_rods_fragment",
+            (Layer::Sky, true, Sight::RodsBlurred) => "display_sky_stars_rods_blurred_fragment",
+            (Layer::Discs, false, Sight::Photopic) => "display_discs_fragment",
+            (Layer::Discs, false, Sight::Rods) => "display_discs_rods_fragment",
+            (Layer::Discs, false, Sight::RodsBlurred) => "display_discs_rods_blurred_fragment",
+            (Layer::Discs, true, Sight::Photopic) => "display_discs_stars_fragment",
+            (Layer::Discs, true, Sight::Rods) => "display_discs_stars_rods_fragment",
+            (Layer::Discs, true, Sight::RodsBlurred) => "display_discs_stars_rods_blurred_fragment",
         }
     }
 
-    fn prepare(&mut self, device: &wgpu::Device, shape: SceneShape, sight: Sight) {
+    fn prepare(&mut self, device: &wgpu::Device, shape: SceneShape, sight: Sight, layer: Layer) {
         for &format in &self.formats {
-            if self.pipelines.contains_key(&(format, shape, sight)) {
+            if self.pipelines.contains_key(&(format, shape, sight, layer)) {
                 continue;
             }
             let constants = shape.constants();
@@ -351,7 +394,7 @@ impl DisplayPass {
                 },
                 fragment: Some(wgpu::FragmentState {
                     module: &self.module,
-                    entry_point: Some(Self::entry_point(shape, sight)),
+                    entry_point: Some(Self::entry_point(shape, sight, layer)),
                     compilation_options: wgpu::PipelineCompilationOptions {
                         constants: &constants,
                         ..Default::default()
@@ -364,7 +407,7 @@ impl DisplayPass {
                 multiview_mask: None,
                 cache: None,
             });
-            self.pipelines.insert((format, shape, sight), pipeline);
+            self.pipelines.insert((format, shape, sight, layer), pipeline);
         }
     }
 }
@@ -789,6 +832,7 @@ impl SkyRenderer {
             scattering_orders: scene_scattering_orders(scene),
             meters: scene.camera.auto_exposure || scene.camera.night_vision != NightVision::Off,
             blurs: scene.camera.night_vision != NightVision::Off,
+            disc_rects: if path == Path::Lut { disc_rects(&uniforms, &rig) } else { [None; MAX_LIGHTS + MAX_BODIES] },
         };
         if frame.blurs && self.rod_images.size != (rig.width, rig.height) {
             self.rod_images = RodImages::new(&self.device, self.output_format, (rig.width, rig.height));
@@ -820,7 +864,10 @@ impl SkyRenderer {
             // Under night vision each sight the meter may pick; else the photopic one alone.
             let sights: &[Sight] = if frame.blurs { &Sight::ALL } else { &[Sight::Photopic] };
             for &sight in sights {
-                self.display.prepare(&self.device, frame.shape.any_airglow(), sight);
+                self.display.prepare(&self.device, frame.shape.any_airglow(), sight, Layer::Sky);
+                if frame.disc_rects.iter().any(Option::is_some) {
+                    self.display.prepare(&self.device, frame.shape.any_airglow(), sight, Layer::Discs);
+                }
             }
         }
         Ok(path)
@@ -852,14 +899,12 @@ impl SkyRenderer {
     ) -> bool {
         let frame = self.frame();
         // The display pass draws from the sky-view table and marches no ray: no airglow code.
-        let Some(pipeline) = self
-            .display
-            .pipelines
-            .get(&(format, frame.shape.any_airglow(), Sight::Photopic))
-            .filter(|_| frame.path == Path::Lut)
-        else {
+        let shape = frame.shape.any_airglow();
+        if frame.path != Path::Lut
+            || !self.display.pipelines.contains_key(&(format, shape, Sight::Photopic, Layer::Sky))
+        {
             return false;
-        };
+        }
         self.record_tables(encoder, tables);
         self.record_point_splats(encoder);
         if frame.meters {
@@ -890,16 +935,24 @@ impl SkyRenderer {
             layout: &self.display.layout,
             entries: &entries,
         });
-        if !frame.blurs {
-            draw_full_screen(encoder, "display sky view", target, pipeline, &group);
-            return true;
-        }
-        // The sight the meter picked: three draws by its arguments, two of them empty.
         let mut pass = begin_full_screen(encoder, "display sky view", target);
         pass.set_bind_group(0, &group, &[]);
-        for (d, sight) in Sight::ALL.into_iter().enumerate() {
-            pass.set_pipeline(&self.display.pipelines[&(format, frame.shape.any_airglow(), sight)]);
-            pass.draw_indirect(&self.rod_dispatch, (16 + 16 * d) as u64);
+        // The table over the whole target, then the whole pixel over each disc's rectangle.
+        let rects = frame.disc_rects.iter().flatten();
+        for (layer, rect) in std::iter::once((Layer::Sky, None)).chain(rects.map(|r| (Layer::Discs, Some(r)))) {
+            if let Some(r) = rect {
+                pass.set_scissor_rect(r.x0, r.y0, r.x1 - r.x0, r.y1 - r.y0);
+            }
+            if !frame.blurs {
+                pass.set_pipeline(&self.display.pipelines[&(format, shape, Sight::Photopic, layer)]);
+                pass.draw(0..3, 0..1);
+                continue;
+            }
+            // The sight the meter picked: three draws by its arguments, two of them empty.
+            for (d, sight) in Sight::ALL.into_iter().enumerate() {
+                pass.set_pipeline(&self.display.pipelines[&(format, shape, sight, layer)]);
+                pass.draw_indirect(&self.rod_dispatch, (16 + 16 * d) as u64);
+            }
         }
         true
     }
@@ -1015,6 +1068,7 @@ impl SkyRenderer {
             scattering_orders: scene_scattering_orders(scene),
             meters: false,
             blurs: false,
+            disc_rects: [None; MAX_LIGHTS + MAX_BODIES],
         });
         self.sky_view_current.store(false, std::sync::atomic::Ordering::Relaxed);
         self.prepare_pipelines(shape, &[Pass::RadianceRays]);

@@ -14,18 +14,24 @@ use skyscatter_gpu::headless::{display_texture, read_rgba8, tone_map_buffer, DIS
 fn the_display_pass_draws_the_compute_pass_picture() {
     let Some(h) = common::harness("the_display_pass_draws_the_compute_pass_picture") else { return };
     // Daylight with the sun in view, a low sun (the disc's reach test and the refracted disc),
-    // and a view down from an aircraft (the ground baked into the table).
-    for (name, sun_deg, view_deg, altitude_m) in
-        [("noon", 40.0, 30.0, 2.0), ("sunset", 1.0, 5.0, 2.0), ("aircraft", 20.0, -20.0, 10_000.0)]
+    // both drawn over their rectangles (`CameraRig::pixels_within`), the sun off the view's
+    // axis; and a view down from an aircraft away from the sun (the ground baked into the table).
+    for (name, sun_deg, view_deg, view_azimuth_deg, altitude_m) in
+        [("noon", 40.0, 30.0, 12.0, 2.0), ("sunset", 1.0, 5.0, -7.0, 2.0), ("aircraft", 20.0, -20.0, 180.0, 10_000.0)]
     {
         let mut scene = presets::scene("earth").unwrap();
         scene.suns[0].elevation_deg = sun_deg;
         scene.suns[0].azimuth_deg = 180.0;
-        scene.camera.view_azimuth_deg = 180.0;
+        scene.camera.view_azimuth_deg = view_azimuth_deg;
         scene.camera.view_elevation_deg = view_deg;
         scene.observer.altitude_m = altitude_m;
         (scene.camera.width, scene.camera.height) = (160, 90);
         let compute = h.render(&scene);
+        // The sun's disc, 10⁴ times the sky's radiance, is in the first two pictures.
+        let mut luminance: Vec<f64> = compute.pixels.iter().map(|l| f64::from(l[0].max(l[1]).max(l[2]))).collect();
+        luminance.sort_by(f64::total_cmp);
+        let sun_in_view = luminance[luminance.len() - 1] > 100.0 * luminance[luminance.len() / 2];
+        assert_eq!(sun_in_view, view_azimuth_deg.abs() < 90.0, "{name}: the sun in view");
         let tone = common::tone_map(&scene);
         let expected: Vec<[u8; 3]> = compute.pixels.iter().map(|&l| tone.apply(l)).collect();
 

@@ -20,6 +20,22 @@ use rayon::prelude::*;
 use std::f64::consts::PI;
 use std::sync::atomic::{AtomicBool, Ordering};
 
+/// Pixels x0..x1 of rows y0..y1 (half-open) of a picture, from its top left corner.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct PixelRect {
+    pub x0: u32,
+    pub y0: u32,
+    pub x1: u32,
+    pub y1: u32,
+}
+
+impl PixelRect {
+    /// Whether pixel (i, j) is in the rectangle.
+    pub fn contains(&self, i: u32, j: u32) -> bool {
+        (self.x0..self.x1).contains(&i) && (self.y0..self.y1).contains(&j)
+    }
+}
+
 /// A camera resolved into a position and an orthonormal frame (scene frame).
 #[derive(Clone, Copy, Debug)]
 pub struct CameraRig {
@@ -104,6 +120,19 @@ impl CameraRig {
     /// point of the picture looks that way (behind a perspective camera, outside a fisheye's
     /// field). Points outside the frame are returned: a splat there may still reach an edge pixel.
     pub fn point_of(&self, dir: Direction) -> Option<(f64, f64)> {
+        if self.model == CameraModel::Fisheye {
+            let f = dir.dot(self.forward);
+            let s = (dir.dot(self.right).powi(2) + dir.dot(self.up).powi(2)).sqrt();
+            if s.atan2(f) > 0.5 * self.fov {
+                return None;
+            }
+        }
+        self.projected(dir)
+    }
+
+    /// `point_of` with a fisheye's mapping continued past its field's circle (ρ > 1), where no
+    /// pixel looks but the mapping stays continuous up to the direction behind the camera.
+    fn projected(&self, dir: Direction) -> Option<(f64, f64)> {
         let (w, h) = (self.width as f64, self.height as f64);
         let (f, r, u) = (dir.dot(self.forward), dir.dot(self.right), dir.dot(self.up));
         match self.model {
@@ -118,9 +147,6 @@ impl CameraRig {
             CameraModel::Fisheye => {
                 let theta = (r * r + u * u).sqrt().atan2(f);
                 let rho = theta / (0.5 * self.fov);
-                if rho > 1.0 {
-                    return None;
-                }
                 let s = (r * r + u * u).sqrt();
                 let (cp, sp) = if s > 0.0 { (r / s, u / s) } else { (1.0, 0.0) };
                 let half = 0.5 * w.min(h);
@@ -132,6 +158,75 @@ impl CameraRig {
                 Some(((azimuth / (2.0 * PI) + 0.5) * w, (0.5 * PI - elevation) / PI * h))
             }
         }
+    }
+
+    /// The whole picture.
+    pub fn full_frame(&self) -> PixelRect {
+        PixelRect { x0: 0, y0: 0, x1: self.width, y1: self.height }
+    }
+
+    /// A rectangle of the picture holding every pixel whose ray lies within `radius` of `dir`
+    /// (the cone a disc of that angular radius fills), or `None` where no pixel's can: where a
+    /// pass draws such a disc over a picture drawn without it (`SkyRenderer::record_display`).
+    ///
+    /// Found from the cone's rim: where the cone keeps clear of the projection's singular
+    /// directions (the plane through a perspective camera, the direction behind a fisheye, an
+    /// equirect's poles), the picture of its rim encloses the picture of the cone, so the box of
+    /// `RIM_POINTS` rim points holds it once the rim is widened by 1 % (more than the chords'
+    /// 0.12 % inside the curve at 64 points) and the box by `MARGIN_PX` (round-off, pixel
+    /// centres). An equirect cone across the picture's seam takes whole rows; a cone at or near
+    /// a singular direction, the whole frame.
+    pub fn pixels_within(&self, dir: Direction, radius: f64) -> Option<PixelRect> {
+        const RIM_POINTS: usize = 64;
+        const MARGIN_PX: f64 = 2.0;
+        // Kept between the widened rim and a singular direction. units: rad.
+        const CLEARANCE: f64 = 0.01;
+        let dir = dir.normalize();
+        let rim = radius * 1.01 + 1e-9;
+        if !(dir.is_finite() && rim < 0.25 * PI) {
+            return Some(self.full_frame());
+        }
+        let off_axis = dir.dot(self.forward).clamp(-1.0, 1.0).acos();
+        let singular = match self.model {
+            CameraModel::Perspective => {
+                if off_axis - rim > 0.5 * PI {
+                    return None;
+                }
+                off_axis + rim + CLEARANCE > 0.5 * PI
+            }
+            CameraModel::Fisheye => {
+                if off_axis - rim > 0.5 * self.fov {
+                    return None;
+                }
+                PI - off_axis < rim + CLEARANCE
+            }
+            CameraModel::Equirect => dir.z.abs().clamp(-1.0, 1.0).acos() < rim + CLEARANCE,
+        };
+        if singular {
+            return Some(self.full_frame());
+        }
+        let (a, b) = crate::geometry::orthonormal_basis(dir);
+        let (mut x_min, mut x_max, mut y_min, mut y_max) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+        for k in 0..RIM_POINTS {
+            let phi = 2.0 * PI * k as f64 / RIM_POINTS as f64;
+            let p = dir * rim.cos() + (a * phi.cos() + b * phi.sin()) * rim.sin();
+            // Clear of the singular directions, every rim point projects.
+            let (x, y) = self.projected(p)?;
+            (x_min, x_max, y_min, y_max) = (x_min.min(x), x_max.max(x), y_min.min(y), y_max.max(y));
+        }
+        let (w, h) = (self.width as f64, self.height as f64);
+        if self.model == CameraModel::Equirect && x_max - x_min > 0.5 * w {
+            // Away from the poles a cone spans less than half the azimuths: across the seam.
+            (x_min, x_max) = (0.0, w);
+        }
+        let clamp = |v: f64, n: f64| v.clamp(0.0, n) as u32;
+        let rect = PixelRect {
+            x0: clamp((x_min - MARGIN_PX).floor(), w),
+            y0: clamp((y_min - MARGIN_PX).floor(), h),
+            x1: clamp((x_max + MARGIN_PX).ceil(), w),
+            y1: clamp((y_max + MARGIN_PX).ceil(), h),
+        };
+        (rect.x0 < rect.x1 && rect.y0 < rect.y1).then_some(rect)
     }
 
     /// The solid angle pixel (i, j) sees. Exact for a perspective pixel (the rectangle [x₀, x₁]

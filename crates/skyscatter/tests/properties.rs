@@ -662,3 +662,86 @@ fn a_one_metre_atmosphere_builds_its_tables_and_renders() {
         assert!(tables.ground_irradiance.iter().all(|e| e.is_finite() && e.min_element() >= 0.0));
     }
 }
+
+// ---------------------------------------------------------------------------------------------
+// Disc rectangles: the pixels a pass draws a light's disc over.
+
+/// A camera of any model, size, field and orientation.
+fn camera_rig() -> impl Strategy<Value = CameraRig> {
+    use skyscatter::scene::CameraModel;
+    let model = prop_oneof![Just(CameraModel::Perspective), Just(CameraModel::Fisheye), Just(CameraModel::Equirect)];
+    (model, 8..72u32, 8..48u32, 0.05..1.0f64, unit_vector(), unit_vector()).prop_map(
+        |(model, width, height, fov_share, forward, hint)| {
+            // Perspective up to 170°, fisheye up to a full 360°.
+            let fov = match model {
+                CameraModel::Perspective => (5.0 + 165.0 * fov_share).to_radians(),
+                _ => (20.0 + 340.0 * fov_share).to_radians(),
+            };
+            let right = [hint, Direction::X, Direction::Y]
+                .into_iter()
+                .map(|a| forward.cross(a))
+                .find(|r| r.length() > 1e-3)
+                .unwrap()
+                .normalize();
+            let up = right.cross(forward);
+            CameraRig { model, width, height, position: Position::ZERO, forward, right, up, fov }
+        },
+    )
+}
+
+/// `CameraRig::pixels_within` holds every pixel whose ray lies inside the cone, for cones
+/// anywhere (near the view, behind it, at an equirect's pole or seam) and of any size up to
+/// 20°: the display pass draws the suns' discs only there, so a pixel outside would lose its
+/// disc.
+#[test]
+fn a_disc_rectangle_holds_every_pixel_of_its_cone() {
+    let counts = Counts::default();
+    let near_view = (unit_vector(), 0.0..1.5f64);
+    let strategy = (camera_rig(), near_view, 1e-4..0.35f64);
+    let mut runner = TestRunner::new(config("a_disc_rectangle_holds_every_pixel_of_its_cone", 512));
+    let result = runner.run(&strategy, |(rig, (offset, spread), radius)| {
+        counts.case();
+        let start = Instant::now();
+        // Half the cones about the view direction, where discs are seen.
+        let dir = (rig.forward + offset * spread).normalize();
+        let rect = rig.pixels_within(dir, radius);
+        for j in 0..rig.height {
+            for i in 0..rig.width {
+                let Some(ray) = rig.ray(i, j) else { continue };
+                if ray.dot(dir).clamp(-1.0, 1.0).acos() < radius {
+                    prop_assert!(
+                        rect.is_some_and(|r| r.contains(i, j)),
+                        "pixel ({}, {}) looks into the cone but the rectangle is {:?}",
+                        i,
+                        j,
+                        rect
+                    );
+                }
+            }
+        }
+        counts.time(start, &(rig.model, rig.fov, dir, radius));
+        Ok(())
+    });
+    counts.finish("a_disc_rectangle_holds_every_pixel_of_its_cone", "cones", result);
+}
+
+/// The rectangle is worth drawing: a cone of 0.3° (the sun's disc, 0.27°, with a margin) in a
+/// 1280×720 view 60° wide is a box of a few hundred pixels, not the frame; a cone behind the
+/// camera has none.
+#[test]
+fn a_small_disc_in_view_is_a_small_rectangle() {
+    let mut scene = presets::scene("earth").unwrap();
+    scene.camera.view_azimuth_deg = 0.0;
+    scene.camera.view_elevation_deg = scene.suns[0].elevation_deg + 5.0;
+    let rig = CameraRig::from_scene(&scene);
+    let sun = scene.resolved_suns()[0].direction;
+    let radius = 0.3f64.to_radians();
+    let rect = rig.pixels_within(sun, radius).expect("the sun is in view");
+    // The field is 60° across 1280 px, so the cone is 2 × 0.3° × 21.3 px/° ≈ 13 px across;
+    // with the 2 px margins and the rounding outward about 18.
+    let (w, h) = (rect.x1 - rect.x0, rect.y1 - rect.y0);
+    assert!((13..=20).contains(&w) && (13..=20).contains(&h), "{rect:?}");
+    let (x, y) = rig.point_of(sun).unwrap();
+    assert!(rect.contains(x as u32, y as u32), "{rect:?} misses the disc's centre ({x}, {y})");
+    assert_eq!(rig.pixels_within(-rig.forward, radius), None);
+}

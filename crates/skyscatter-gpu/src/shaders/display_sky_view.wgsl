@@ -8,12 +8,30 @@
 // no star texel read (a fifth of the pass on SwiftShader), a photopic one nothing of the rods.
 // Under night vision the meter picks the kind on the GPU (`rod_dispatch`'s draw arguments:
 // three indirect draws, two of them of no vertices).
+//
+// Likewise the lights' discs and the other bodies: the `sky` entry points draw the table alone,
+// every pixel; the `discs` ones the whole pixel (`sky_view_radiance`), over the rectangles the
+// host found to hold each disc and body (`CameraRig::pixels_within`). Outside those the two
+// agree, so the picture is `render_sky_view`'s; the disc tests and the transmittance toward a
+// disc (two fifths of the pass on SwiftShader, where no pixel of the frame sees a disc) run
+// only in the few hundred pixels round each.
 
 // The vertex stage is `full_screen_triangle` (full_screen.wgsl).
 
-/// The sky-view table's radiance of the fragment's camera ray (`render_sky_view`).
+/// The sky-view table's radiance of the fragment's camera ray, without the lights' discs and
+/// the other bodies: `render_sky_view`'s pixel outside their rectangles.
 fn sky_pixel(position: vec4<f32>) -> Spectrum {
     // Fragment centres sit at pixel + ½, the pixel `camera_ray` takes.
+    let ray = camera_ray(u32(position.x), u32(position.y));
+    var l = Spectrum(0.0);
+    if (ray.w > 0.0) {
+        l = sky_view_table_radiance(ray.xyz);
+    }
+    return l;
+}
+
+/// `render_sky_view`'s pixel: the table, the lights' discs and the other bodies.
+fn disc_pixel(position: vec4<f32>) -> Spectrum {
     let ray = camera_ray(u32(position.x), u32(position.y));
     var l = Spectrum(0.0);
     if (ray.w > 0.0) {
@@ -22,8 +40,8 @@ fn sky_pixel(position: vec4<f32>) -> Spectrum {
     return l;
 }
 
-fn starry_pixel(position: vec4<f32>) -> Spectrum {
-    return sky_pixel(position) + point_splats_radiance(vec2<u32>(position.xy));
+fn stars(position: vec4<f32>) -> Spectrum {
+    return point_splats_radiance(vec2<u32>(position.xy));
 }
 
 fn photopic(l: Spectrum) -> vec4<f32> {
@@ -39,31 +57,61 @@ fn rods_blurred(l: Spectrum, position: vec4<f32>) -> vec4<f32> {
 }
 
 @fragment
-fn display_sky_view_fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
+fn display_sky_fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     return photopic(sky_pixel(position));
 }
 
 @fragment
-fn display_sky_view_rods_fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
+fn display_sky_rods_fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     return rods(sky_pixel(position));
 }
 
 @fragment
-fn display_sky_view_rods_blurred_fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
+fn display_sky_rods_blurred_fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     return rods_blurred(sky_pixel(position), position);
 }
 
 @fragment
-fn display_sky_view_stars_fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
-    return photopic(starry_pixel(position));
+fn display_sky_stars_fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
+    return photopic(sky_pixel(position) + stars(position));
 }
 
 @fragment
-fn display_sky_view_stars_rods_fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
-    return rods(starry_pixel(position));
+fn display_sky_stars_rods_fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
+    return rods(sky_pixel(position) + stars(position));
 }
 
 @fragment
-fn display_sky_view_stars_rods_blurred_fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
-    return rods_blurred(starry_pixel(position), position);
+fn display_sky_stars_rods_blurred_fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
+    return rods_blurred(sky_pixel(position) + stars(position), position);
+}
+
+@fragment
+fn display_discs_fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
+    return photopic(disc_pixel(position));
+}
+
+@fragment
+fn display_discs_rods_fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
+    return rods(disc_pixel(position));
+}
+
+@fragment
+fn display_discs_rods_blurred_fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
+    return rods_blurred(disc_pixel(position), position);
+}
+
+@fragment
+fn display_discs_stars_fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
+    return photopic(disc_pixel(position) + stars(position));
+}
+
+@fragment
+fn display_discs_stars_rods_fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
+    return rods(disc_pixel(position) + stars(position));
+}
+
+@fragment
+fn display_discs_stars_rods_blurred_fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
+    return rods_blurred(disc_pixel(position) + stars(position), position);
 }
