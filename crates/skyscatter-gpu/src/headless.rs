@@ -241,8 +241,9 @@ pub fn read_rgba16f(gpu: &Gpu, texture: &wgpu::Texture, width: u32, height: u32)
     halves.chunks_exact(4).map(|p| [p[0], p[1], p[2], p[3]]).collect()
 }
 
-/// The format `display_texture` holds: 8-bit display values, as a canvas.
-pub const DISPLAY_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+/// The format `display_texture` holds: 8-bit display values, as a canvas, the sRGB curve
+/// applied as they are stored (`record_display`).
+pub const DISPLAY_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 
 /// A `DISPLAY_FORMAT` render target of `width × height` with copy-out, for `record_display`.
 pub fn display_texture(device: &wgpu::Device, width: u32, height: u32) -> wgpu::Texture {

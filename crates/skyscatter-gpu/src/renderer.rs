@@ -873,9 +873,15 @@ impl SkyRenderer {
         Ok(path)
     }
 
-    /// Let `record_display` draw into targets of `format` (a renderable format, e.g. the
-    /// canvas's). Call before `update`; the pipelines are compiled there, per scene shape.
+    /// Let `record_display` draw into targets of `format`: a renderable sRGB format (e.g. the
+    /// canvas's with `add_srgb_suffix`, as a view format of its textures), which applies the
+    /// display's sRGB curve as it stores each pixel. Call before `update`; the pipelines are
+    /// compiled there, per scene shape.
+    ///
+    /// # Panics
+    /// Where `format` is not an sRGB format: the pass would show linear values.
     pub fn add_display_format(&mut self, format: wgpu::TextureFormat) {
+        assert!(format.is_srgb(), "record_display draws into sRGB targets, not {format:?}");
         if !self.display.formats.contains(&format) {
             self.display.formats.push(format);
         }

@@ -116,14 +116,17 @@ impl Viewer {
         let mut config = surface
             .get_default_config(&adapter, width, height)
             .ok_or_else(|| js_error("this canvas cannot show WebGPU output"))?;
-        // The shader writes sRGB-encoded values itself (the core's tone map ends in the sRGB
-        // curve), and the canvas's preferred formats are the non-sRGB ones.
+        // The canvas's preferred formats are the non-sRGB ones, into which the march's display
+        // pass and the lit sphere write sRGB-encoded values themselves (the core's tone map ends
+        // in the sRGB curve); the LUT path's display pass draws through an sRGB view of the
+        // same texture, which encodes as it stores (`SkyRenderer::add_display_format`).
         config.format = config.format.remove_srgb_suffix();
+        config.view_formats = vec![config.format.add_srgb_suffix()];
         // The last frame stays readable after presentation, for the screenshot button.
         config.usage = wgpu::TextureUsages::RENDER_ATTACHMENT;
         surface.configure(&device, &config);
         let mut renderer = SkyRenderer::new(&device, &queue, RADIANCE_FORMAT);
-        renderer.add_display_format(config.format);
+        renderer.add_display_format(config.format.add_srgb_suffix());
         let display = Display::new(&device, config.format);
         let spectral = Spectral::new(&device);
         let sphere = crate::sphere::LitSphere::new(&device, config.format);
@@ -225,6 +228,10 @@ impl Viewer {
             }
         };
         let view = texture.texture.create_view(&Default::default());
+        let srgb_format = self.config.format.add_srgb_suffix();
+        let srgb_view = texture
+            .texture
+            .create_view(&wgpu::TextureViewDescriptor { format: Some(srgb_format), ..Default::default() });
         let performance = web_sys::window().and_then(|w| w.performance()).ok_or_else(|| js_error("no performance"))?;
         let clock = FrameClock::new(performance, self.queue.clone());
         if let (Some(batches), Some(target)) = (self.spectral.scenes(), self.spectral.batch_target()) {
@@ -259,8 +266,8 @@ impl Viewer {
                 // camera in space) writes radiance for the display pass.
                 let drawn = self.renderer.record_display(
                     &mut encoder,
-                    &view,
-                    self.config.format,
+                    &srgb_view,
+                    srgb_format,
                     self.display.tone_map(),
                     tables,
                 );

@@ -1,6 +1,8 @@
 // Render pass: the LUT path's picture drawn straight into a display target (`SkyRenderer::
 // record_display`): each fragment is `render_sky_view`'s pixel, tone-mapped. No full-resolution
-// radiance texture is written by one pass and read again by another.
+// radiance texture is written by one pass and read again by another. The target is an sRGB
+// format, which applies the sRGB curve as it stores the fragment (three powers per pixel that
+// were a fifth of the pass on SwiftShader): the fragments are `tone_curve`'s linear values.
 //
 // One entry point per kind of frame: with or without stars, and photopic, the rods' image, or
 // the rods' image blurred. A software GPU runs a branch not taken as it runs one taken, texture
@@ -45,15 +47,15 @@ fn stars(position: vec4<f32>) -> Spectrum {
 }
 
 fn photopic(l: Spectrum) -> vec4<f32> {
-    return vec4<f32>(tone_mapped(l, tone_map.white_point.xyz, tone_map.exposure.x), 1.0);
+    return vec4<f32>(tone_curve(l, tone_map.white_point.xyz, tone_map.exposure.x), 1.0);
 }
 
 fn rods(l: Spectrum) -> vec4<f32> {
-    return vec4<f32>(displayed(l, tone_map), 1.0);
+    return photopic(seen(l, tone_map));
 }
 
 fn rods_blurred(l: Spectrum, position: vec4<f32>) -> vec4<f32> {
-    return vec4<f32>(displayed_at(l, tone_map, textureLoad(rod_image, vec2<u32>(position.xy), 0).x), 1.0);
+    return photopic(seen_with_rods(l, tone_map, textureLoad(rod_image, vec2<u32>(position.xy), 0).x));
 }
 
 @fragment

@@ -27,8 +27,14 @@ fn srgb_encode(linear: vec3<f32>) -> vec3<f32> {
 /// Linear radiance `l` to display values in [0, 1]: `white_point` is the sun's colour with mean
 /// 1 (1 for a photometric picture), `exposure` the curve's input per unit radiance.
 fn tone_mapped(l: vec3<f32>, white_point: vec3<f32>, exposure: f32) -> vec3<f32> {
+    return srgb_encode(tone_curve(l, white_point, exposure));
+}
+
+/// `tone_mapped` before the sRGB curve: the linear value an sRGB target (`*-srgb` formats)
+/// encodes as it stores it, in the output merger.
+fn tone_curve(l: vec3<f32>, white_point: vec3<f32>, exposure: f32) -> vec3<f32> {
     let x = max(l / white_point * exposure, vec3<f32>(0.0));
-    return srgb_encode(1.0 - exp(-x));
+    return 1.0 - exp(-x);
 }
 
 /// `l` as the eye sees it and then through the display curve (`ToneMap::apply`).
