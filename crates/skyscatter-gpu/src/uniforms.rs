@@ -153,6 +153,7 @@ pub struct LimbDarkening {
 pub struct Camera {
     /// xyz: view direction; w: field of view (rad).
     pub forward: [f32; 4],
+    /// xyz: the picture's right; w: tan(fov/2), a perspective image plane's half width.
     pub right: [f32; 4],
     pub up: [f32; 4],
     pub width: u32,
@@ -175,6 +176,9 @@ pub struct SkyViewFrame {
     /// xyz: up × `light_horizontal` (φ = +90°); w: 1 for a full-azimuth table
     /// (`lut::SkyViewAzimuth::Full`), 0 for a half one.
     pub light_side: [f32; 4],
+    /// x: the horizon's zenith angle π − β, y: its dip β (rad; `lut::SkyViewHorizon`), z, w: 0.
+    /// The frame's, so a pixel's table coordinates take no acos of the camera's radius.
+    pub horizon: [f32; 4],
     /// Each light's disc as the camera sees it (all zero for a lit body's light or with the
     /// discs off: its reach is 0, so no direction tests it).
     pub discs: [ApparentDisc; MAX_LIGHTS],
@@ -388,7 +392,9 @@ pub fn scene_uniforms(
     let mut u = SceneUniforms::zeroed();
     u.camera = Camera {
         forward: v4(rig.forward, rig.fov as f32),
-        right: v4(rig.right, 0.0),
+        // w: tan(fov/2), the perspective image plane's half width, once per frame for every
+        // pixel's ray.
+        right: v4(rig.right, (0.5 * rig.fov).tan() as f32),
         up: v4(rig.up, 0.0),
         width: rig.width,
         height: rig.height,
@@ -445,6 +451,8 @@ pub fn scene_uniforms(
             u.sky_view.up = v4(up, r as f32);
             u.sky_view.light_horizontal = v4(light_horizontal, 0.0);
             u.sky_view.light_side = v4(light_side, if full { 1.0 } else { 0.0 });
+            let horizon = skyscatter::lut::SkyViewHorizon::at(bottom_radius, r);
+            u.sky_view.horizon = [horizon.zenith_angle as f32, horizon.dip as f32, 0.0, 0.0];
             let table = b.atmosphere.as_ref().and_then(|a| a.refraction_table());
             for (slot, l) in u.sky_view.discs.iter_mut().zip(lights) {
                 if l.emitter.is_some() || !scene.render.sun_disc {
@@ -556,7 +564,7 @@ pub fn host_layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> 
         host_layout!(Camera: forward, right, up, width, height, star_radiance_scale, pad1),
         host_layout!(Star: direction, irradiance),
         host_layout!(ApparentDisc: centre, vertical, centre_radiance),
-        host_layout!(SkyViewFrame: up, light_horizontal, light_side, discs),
+        host_layout!(SkyViewFrame: up, light_horizontal, light_side, horizon, discs),
         host_layout!(DepthProjection: near, far, reversed, aerial_perspective_distance),
         host_layout!(ToneMap: white_point, exposure, to_xyz, rod_colour, night_vision),
         host_layout!(

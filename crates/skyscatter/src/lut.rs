@@ -141,31 +141,45 @@ impl SkyViewAzimuth {
     }
 }
 
-/// Hillaire 2020 sky-view LUT for a camera at radius `r` inside the atmosphere: view zenith
-/// cosine `mu` and the azimuth from the reference light (cos φ, sin φ) → (u, v). The latitude is
-/// non-linear (square-root crowding toward the horizon, which sits exactly at v = ½) and the
-/// azimuth crowds toward the light: x = sin(φ/2), from the light (x = 0) to the opposite
-/// azimuth (x = 1); a `Full` table puts −π … π on ½ − x/2 … ½ + x/2. `size` is the table's
-/// (width, height) in texels.
+/// The view zenith angles Hillaire 2020's sky-view mapping splits at, for a camera at radius r
+/// inside the atmosphere: the horizon's zenith angle π − β and its dip β = acos(√(r² − r_b²)/r)
+/// below the horizontal. They are the frame's, not the pixel's: the GPU takes them from the
+/// frame's uniforms (`SkyViewFrame::horizon`) where it computed an acos per pixel.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SkyViewHorizon {
+    /// π − β. units: rad.
+    pub zenith_angle: Number,
+    /// β. units: rad. domain: [0, π/2].
+    pub dip: Number,
+}
+
+impl SkyViewHorizon {
+    /// The horizon of a camera at radius `r` above a ground sphere of `bottom_radius`.
+    pub fn at(bottom_radius: Length, r: Length) -> Self {
+        let v_horizon = (r * r - bottom_radius * bottom_radius).max(0.0).sqrt();
+        let dip = (v_horizon / r).clamp(-1.0, 1.0).acos();
+        Self { zenith_angle: std::f64::consts::PI - dip, dip }
+    }
+}
+
+/// Hillaire 2020 sky-view LUT for a camera with horizon `horizon`: view zenith cosine `mu` and
+/// the azimuth from the reference light (cos φ, sin φ) → (u, v). The latitude is non-linear
+/// (square-root crowding toward the horizon, which sits exactly at v = ½: v = ½ ∓ ½ √(|θ − θ_h| /
+/// the side's span), θ_h = π − β, the span θ_h above and β below) and the azimuth crowds toward
+/// the light: x = sin(φ/2), from the light (x = 0) to the opposite azimuth (x = 1); a `Full`
+/// table puts −π … π on ½ − x/2 … ½ + x/2. `size` is the table's (width, height) in texels.
 pub fn sky_view_uv_from_mu_phi(
-    bottom_radius: Length,
-    r: Length,
+    horizon: SkyViewHorizon,
     mu: Number,
     (cos_phi, sin_phi): (Number, Number),
     azimuth: SkyViewAzimuth,
     size: (usize, usize),
 ) -> (Number, Number) {
-    let v_horizon = (r * r - bottom_radius * bottom_radius).max(0.0).sqrt();
-    let beta = (v_horizon / r).clamp(-1.0, 1.0).acos();
-    let zenith_horizon_angle = std::f64::consts::PI - beta;
     let theta = mu.clamp(-1.0, 1.0).acos();
-    let y = if theta < zenith_horizon_angle {
-        let c = 1.0 - (1.0 - theta / zenith_horizon_angle).max(0.0).sqrt();
-        0.5 * c
-    } else {
-        let c = ((theta - zenith_horizon_angle) / beta.max(1e-12)).clamp(0.0, 1.0).sqrt();
-        0.5 + 0.5 * c
-    };
+    let above = theta < horizon.zenith_angle;
+    let span = if above { horizon.zenith_angle } else { horizon.dip.max(1e-12) };
+    let c = ((theta - horizon.zenith_angle).abs() / span).clamp(0.0, 1.0).sqrt();
+    let y = 0.5 + 0.5 * if above { -c } else { c };
     let half = (0.5 - 0.5 * cos_phi).clamp(0.0, 1.0).sqrt();
     let x = match azimuth {
         SkyViewAzimuth::Half => half,
@@ -177,8 +191,7 @@ pub fn sky_view_uv_from_mu_phi(
 /// Inverse of `sky_view_uv_from_mu_phi`: (u, v) → (μ, cos φ, sin φ); sin φ ≥ 0 in a `Half`
 /// table.
 pub fn mu_phi_from_sky_view_uv(
-    bottom_radius: Length,
-    r: Length,
+    horizon: SkyViewHorizon,
     u: Number,
     v: Number,
     azimuth: SkyViewAzimuth,
@@ -186,15 +199,12 @@ pub fn mu_phi_from_sky_view_uv(
 ) -> (Number, Number, Number) {
     let x = unit_range_from_texture_coord(u, size.0).clamp(0.0, 1.0);
     let y = unit_range_from_texture_coord(v, size.1).clamp(0.0, 1.0);
-    let v_horizon = (r * r - bottom_radius * bottom_radius).max(0.0).sqrt();
-    let beta = (v_horizon / r).clamp(-1.0, 1.0).acos();
-    let zenith_horizon_angle = std::f64::consts::PI - beta;
     let theta = if y < 0.5 {
         let c = 1.0 - 2.0 * y;
-        zenith_horizon_angle * (1.0 - c * c)
+        horizon.zenith_angle * (1.0 - c * c)
     } else {
         let c = 2.0 * y - 1.0;
-        zenith_horizon_angle + beta * c * c
+        horizon.zenith_angle + horizon.dip * c * c
     };
     let signed = match azimuth {
         SkyViewAzimuth::Half => x,
@@ -325,13 +335,14 @@ mod tests {
     #[test]
     fn sky_view_mapping_round_trips_and_puts_horizon_at_half() {
         let r = RB + 2.0;
+        let horizon = SkyViewHorizon::at(RB, r);
         let full = (SkyViewAzimuth::Full.width(SKY_VIEW_LUT_WIDTH), SKY_VIEW_LUT_HEIGHT);
         for &(mu, phi_deg) in &[(0.9, 0.0), (0.01, 180.0), (-0.3, 78.5), (-0.999, 45.6), (0.4, -30.0), (0.2, -179.0)] {
             let phi: f64 = phi_deg * std::f64::consts::PI / 180.0;
             let (cos_phi, sin_phi) = (phi.cos(), phi.sin());
             for (azimuth, size) in [(SkyViewAzimuth::Half, SKY_VIEW), (SkyViewAzimuth::Full, full)] {
-                let (u, v) = sky_view_uv_from_mu_phi(RB, r, mu, (cos_phi, sin_phi), azimuth, size);
-                let (mu2, c2, s2) = mu_phi_from_sky_view_uv(RB, r, u, v, azimuth, size);
+                let (u, v) = sky_view_uv_from_mu_phi(horizon, mu, (cos_phi, sin_phi), azimuth, size);
+                let (mu2, c2, s2) = mu_phi_from_sky_view_uv(horizon, u, v, azimuth, size);
                 // A half table folds the azimuth onto [0, π].
                 let s_expected = if azimuth == SkyViewAzimuth::Half { sin_phi.abs() } else { sin_phi };
                 assert!(
@@ -341,13 +352,13 @@ mod tests {
             }
         }
         let horizon_mu = -((r * r - RB * RB).sqrt() / r);
-        let (_, v) = sky_view_uv_from_mu_phi(RB, r, horizon_mu, (0.0, 1.0), SkyViewAzimuth::Half, SKY_VIEW);
+        let (_, v) = sky_view_uv_from_mu_phi(horizon, horizon_mu, (0.0, 1.0), SkyViewAzimuth::Half, SKY_VIEW);
         assert!((unit_range_from_texture_coord(v, SKY_VIEW_LUT_HEIGHT) - 0.5).abs() < 1e-6);
         // A full table has the light at its middle, between two texel centres, and the
         // opposite azimuth on its edge columns' centres.
-        let (u, _) = sky_view_uv_from_mu_phi(RB, r, 0.5, (1.0, 0.0), SkyViewAzimuth::Full, full);
+        let (u, _) = sky_view_uv_from_mu_phi(horizon, 0.5, (1.0, 0.0), SkyViewAzimuth::Full, full);
         assert!((u - 0.5).abs() < 1e-12);
-        let (u, _) = sky_view_uv_from_mu_phi(RB, r, 0.5, (-1.0, 1e-9), SkyViewAzimuth::Full, full);
+        let (u, _) = sky_view_uv_from_mu_phi(horizon, 0.5, (-1.0, 1e-9), SkyViewAzimuth::Full, full);
         assert!((u - (1.0 - 0.5 / full.0 as f64)).abs() < 1e-9);
     }
 

@@ -3,7 +3,7 @@
 
 use crate::geometry::{ray_sphere_first_hit, ray_sphere_segment};
 use crate::lut::{
-    mu_phi_from_sky_view_uv, ray_intersects_ground, sky_view_uv_from_mu_phi, SkyViewAzimuth, Table2,
+    mu_phi_from_sky_view_uv, ray_intersects_ground, sky_view_uv_from_mu_phi, SkyViewAzimuth, SkyViewHorizon, Table2,
     SKY_VIEW_LUT_HEIGHT, SKY_VIEW_LUT_WIDTH,
 };
 use crate::night_vision::{
@@ -340,6 +340,7 @@ pub struct SkyView {
     light_side: Direction,
     r: f64,
     bottom_radius: f64,
+    horizon: SkyViewHorizon,
     /// Each sun's disc as the camera sees it (`ApparentDisc`), when the scene draws them.
     discs: Vec<ApparentDisc>,
 }
@@ -388,9 +389,10 @@ impl SkyView {
         let azimuth = Self::azimuth_of(ctx.scene.bodies.len(), ctx.lights.len());
         let width = azimuth.width(half_width);
         let rb = atmosphere.bottom_radius;
+        let horizon = SkyViewHorizon::at(rb, r);
         let background = ctx.sky_background();
         let table = Table2::from_fn(width, height, |u, v| {
-            let (mu, cos_phi, sin_phi) = mu_phi_from_sky_view_uv(rb, r, u, v, azimuth, (width, height));
+            let (mu, cos_phi, sin_phi) = mu_phi_from_sky_view_uv(horizon, u, v, azimuth, (width, height));
             let sin_theta = (1.0 - mu * mu).max(0.0).sqrt();
             let dir = (up * mu + (light_horizontal * cos_phi + light_side * sin_phi) * sin_theta).normalize();
             let Some((t0, t1)) = ray_sphere_segment(rel, dir, Position::ZERO, atmosphere.top_radius) else {
@@ -426,7 +428,7 @@ impl SkyView {
         } else {
             Vec::new()
         };
-        Self { table, azimuth, up, light_horizontal, light_side, r, bottom_radius: rb, discs }
+        Self { table, azimuth, up, light_horizontal, light_side, r, bottom_radius: rb, horizon, discs }
     }
 
     /// Radiance along `dir` from the camera: the table (in-scattering, and below the horizon the
@@ -444,7 +446,7 @@ impl SkyView {
             (1.0, 0.0)
         };
         let size = (self.table.width, self.table.height);
-        let (u, v) = sky_view_uv_from_mu_phi(self.bottom_radius, self.r, mu, phi, self.azimuth, size);
+        let (u, v) = sky_view_uv_from_mu_phi(self.horizon, mu, phi, self.azimuth, size);
         let ground = ray_intersects_ground(self.bottom_radius, self.r, mu);
         let half = self.table.height / 2;
         let rows = if ground { (half, self.table.height - 1) } else { (0, half - 1) };

@@ -37,7 +37,7 @@ fn camera_ray_uv(u: f32, v: f32) -> vec4<f32> {
             return vec4<f32>(sin(azimuth) * cos(elevation), cos(azimuth) * cos(elevation), sin(elevation), 1.0);
         }
         default: {
-            let tan_half = tan(0.5 * fov);
+            let tan_half = c.right.w;
             let x = (2.0 * u - 1.0) * tan_half;
             let y = (1.0 - 2.0 * v) * tan_half * h / w;
             return vec4<f32>(normalize(c.forward.xyz + c.right.xyz * x + c.up.xyz * y), 1.0);
@@ -85,7 +85,7 @@ fn camera_point_of(dir: Direction) -> vec3<f32> {
             if (f <= 0.0) {
                 return vec3<f32>(0.0);
             }
-            let tan_half = tan(0.5 * fov);
+            let tan_half = c.right.w;
             let px = r / f / tan_half;
             let py = u / f / (tan_half * h / w);
             return vec3<f32>(0.5 * w * (px + 1.0), 0.5 * h * (1.0 - py), 1.0);
@@ -138,7 +138,7 @@ fn camera_pixel_solid_angle(i: u32, j: u32) -> f32 {
             return 2.0 * PI / w * 2.0 * sin((f32(j) + 0.5) / h * PI) * sin(0.5 * PI / h);
         }
         default: {
-            let tan_half = tan(0.5 * fov);
+            let tan_half = c.right.w;
             // The image plane at distance 1: pixels are square, 2 tan(fov/2)/w on a side.
             let side = 2.0 * tan_half / w;
             let x = (2.0 * (f32(i) + 0.5) / w - 1.0) * tan_half;

@@ -91,20 +91,15 @@ fn sky_view_size(full_azimuth: bool) -> vec2<u32> {
 
 /// Hillaire 2020 sky-view mapping (`sky_view_uv_from_mu_phi`): (μ, cos φ, sin φ) → (u, v),
 /// horizon at v = ½, square-root crowding toward it and toward the reference light; a full
-/// table puts φ ∈ (−π, π] on ½ ∓ sin(φ/2)/2. `size` is the table's (width, height).
-fn sky_view_uv_from_mu_phi(bottom_radius: Length, r: Length, mu: Number, cos_phi: Number, sin_phi: Number, full_azimuth: bool, size: vec2<u32>) -> vec2<f32> {
-    let v_horizon = sqrt(max((r - bottom_radius) * (r + bottom_radius), 0.0));
-    let beta = acos(clamp(v_horizon / r, -1.0, 1.0));
-    let zenith_horizon_angle = PI - beta;
+/// table puts φ ∈ (−π, π] on ½ ∓ sin(φ/2)/2. `horizon` is the frame's (π − β, β)
+/// (`SkyViewFrame::horizon`); `size` is the table's (width, height). One square root for
+/// either side of the horizon: a SIMD lane runs both sides of a branch.
+fn sky_view_uv_from_mu_phi(horizon: vec2<f32>, mu: Number, cos_phi: Number, sin_phi: Number, full_azimuth: bool, size: vec2<u32>) -> vec2<f32> {
     let theta = acos(clamp(mu, -1.0, 1.0));
-    var y: f32;
-    if (theta < zenith_horizon_angle) {
-        let c = 1.0 - sqrt(max(1.0 - theta / zenith_horizon_angle, 0.0));
-        y = 0.5 * c;
-    } else {
-        let c = sqrt(clamp((theta - zenith_horizon_angle) / max(beta, 1e-12), 0.0, 1.0));
-        y = 0.5 + 0.5 * c;
-    }
+    let above = theta < horizon.x;
+    let span = select(max(horizon.y, 1e-12), horizon.x, above);
+    let c = sqrt(clamp(abs(theta - horizon.x) / span, 0.0, 1.0));
+    let y = 0.5 + 0.5 * select(c, -c, above);
     let half = sqrt(clamp(0.5 - 0.5 * cos_phi, 0.0, 1.0));
     var x = half;
     if (full_azimuth) {
@@ -114,19 +109,16 @@ fn sky_view_uv_from_mu_phi(bottom_radius: Length, r: Length, mu: Number, cos_phi
 }
 
 /// Inverse of `sky_view_uv_from_mu_phi`: (u, v) → (μ, cos φ, sin φ), sin φ ≥ 0 in a half table.
-fn mu_phi_from_sky_view_uv(bottom_radius: Length, r: Length, u: Number, v: Number, full_azimuth: bool, size: vec2<u32>) -> vec3<f32> {
+fn mu_phi_from_sky_view_uv(horizon: vec2<f32>, u: Number, v: Number, full_azimuth: bool, size: vec2<u32>) -> vec3<f32> {
     let x = clamp(unit_range_from_texture_coord(u, size.x), 0.0, 1.0);
     let y = clamp(unit_range_from_texture_coord(v, size.y), 0.0, 1.0);
-    let v_horizon = sqrt(max((r - bottom_radius) * (r + bottom_radius), 0.0));
-    let beta = acos(clamp(v_horizon / r, -1.0, 1.0));
-    let zenith_horizon_angle = PI - beta;
     var theta: f32;
     if (y < 0.5) {
         let c = 1.0 - 2.0 * y;
-        theta = zenith_horizon_angle * (1.0 - c * c);
+        theta = horizon.x * (1.0 - c * c);
     } else {
         let c = 2.0 * y - 1.0;
-        theta = zenith_horizon_angle + beta * c * c;
+        theta = horizon.x + horizon.y * c * c;
     }
     let signed = select(x, 2.0 * x - 1.0, full_azimuth);
     let cos_phi = 1.0 - 2.0 * signed * signed;

@@ -87,7 +87,7 @@ fn sky_view_table_radiance(dir: Direction) -> Spectrum {
     }
     let full_azimuth = scene.sky_view.light_side.w != 0.0;
     let size = sky_view_size(full_azimuth);
-    let uv = sky_view_uv_from_mu_phi(rb, r, mu, cos_phi, sin_phi, full_azimuth, size);
+    let uv = sky_view_uv_from_mu_phi(scene.sky_view.horizon.xy, mu, cos_phi, sin_phi, full_azimuth, size);
     let ground = ray_intersects_ground(rb, r, mu);
     let half = size.y / 2u;
     var rows = vec2<u32>(0u, half - 1u);

@@ -21,13 +21,12 @@ fn build_sky_view_lut(@builtin(global_invocation_id) invocation: vec3<u32>) {
     }
     let frame = &scene.sky_view;
     let up = frame.up.xyz;
-    let r = frame.up.w;
     let body = &scene.bodies[0];
     let rb = body.atmosphere.bottom_radius;
     let rel = -body.centre.xyz;
     let u = (f32(id.x) + 0.5) / f32(size.x);
     let v = (f32(id.y) + 0.5) / f32(size.y);
-    let mu_phi = mu_phi_from_sky_view_uv(rb, r, u, v, full_azimuth, size);
+    let mu_phi = mu_phi_from_sky_view_uv(frame.horizon.xy, u, v, full_azimuth, size);
     let mu = mu_phi.x;
     let sin_theta = sqrt(max((1.0 - mu) * (1.0 + mu), 0.0));
     let dir = normalize(up * mu + (frame.light_horizontal.xyz * mu_phi.y + frame.light_side.xyz * mu_phi.z) * sin_theta);

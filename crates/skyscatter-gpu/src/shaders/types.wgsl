@@ -133,7 +133,9 @@ struct Light {
 /// `render::CameraRig`: forward.w = field of view (rad); the model is the pipeline constant
 /// `CAMERA_MODEL` (shape.rs).
 struct Camera {
+    /// w: the field of view (rad).
     forward: vec4<f32>,
+    /// w: tan(fov/2), a perspective image plane's half width (set once per frame).
     right: vec4<f32>,
     up: vec4<f32>,
     width: u32,
@@ -161,6 +163,8 @@ struct SkyViewFrame {
     up: vec4<f32>,
     light_horizontal: vec4<f32>,
     light_side: vec4<f32>,
+    /// x: π − β, y: β (rad), the horizon's zenith angle and dip (`SkyViewHorizon`).
+    horizon: vec4<f32>,
     discs: array<ApparentDisc, MAX_LIGHTS>,
 }
 
