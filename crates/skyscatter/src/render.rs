@@ -120,19 +120,13 @@ impl CameraRig {
     /// point of the picture looks that way (behind a perspective camera, outside a fisheye's
     /// field). Points outside the frame are returned: a splat there may still reach an edge pixel.
     pub fn point_of(&self, dir: Direction) -> Option<(f64, f64)> {
-        if self.model == CameraModel::Fisheye {
-            let f = dir.dot(self.forward);
-            let s = (dir.dot(self.right).powi(2) + dir.dot(self.up).powi(2)).sqrt();
-            if s.atan2(f) > 0.5 * self.fov {
-                return None;
-            }
-        }
-        self.projected(dir)
+        self.projected(dir).and_then(|(x, y, seen)| seen.then_some((x, y)))
     }
 
     /// `point_of` with a fisheye's mapping continued past its field's circle (ρ > 1), where no
-    /// pixel looks but the mapping stays continuous up to the direction behind the camera.
-    fn projected(&self, dir: Direction) -> Option<(f64, f64)> {
+    /// pixel looks but the mapping stays continuous up to the direction behind the camera; the
+    /// flag says whether a point of the picture looks along `dir` (false only past that circle).
+    fn projected(&self, dir: Direction) -> Option<(f64, f64, bool)> {
         let (w, h) = (self.width as f64, self.height as f64);
         let (f, r, u) = (dir.dot(self.forward), dir.dot(self.right), dir.dot(self.up));
         match self.model {
@@ -142,20 +136,19 @@ impl CameraRig {
                 }
                 let tan_half = (0.5 * self.fov).tan();
                 let (px, py) = (r / f / tan_half, u / f / (tan_half * h / w));
-                Some((0.5 * w * (px + 1.0), 0.5 * h * (1.0 - py)))
+                Some((0.5 * w * (px + 1.0), 0.5 * h * (1.0 - py), true))
             }
             CameraModel::Fisheye => {
-                let theta = (r * r + u * u).sqrt().atan2(f);
-                let rho = theta / (0.5 * self.fov);
                 let s = (r * r + u * u).sqrt();
+                let rho = s.atan2(f) / (0.5 * self.fov);
                 let (cp, sp) = if s > 0.0 { (r / s, u / s) } else { (1.0, 0.0) };
                 let half = 0.5 * w.min(h);
-                Some((0.5 * w + rho * cp * half, 0.5 * h - rho * sp * half))
+                Some((0.5 * w + rho * cp * half, 0.5 * h - rho * sp * half, rho <= 1.0))
             }
             CameraModel::Equirect => {
                 let elevation = dir.z.clamp(-1.0, 1.0).asin();
                 let azimuth = dir.x.atan2(dir.y);
-                Some(((azimuth / (2.0 * PI) + 0.5) * w, (0.5 * PI - elevation) / PI * h))
+                Some(((azimuth / (2.0 * PI) + 0.5) * w, (0.5 * PI - elevation) / PI * h, true))
             }
         }
     }
@@ -211,7 +204,7 @@ impl CameraRig {
             let phi = 2.0 * PI * k as f64 / RIM_POINTS as f64;
             let p = dir * rim.cos() + (a * phi.cos() + b * phi.sin()) * rim.sin();
             // Clear of the singular directions, every rim point projects.
-            let (x, y) = self.projected(p)?;
+            let (x, y, _) = self.projected(p)?;
             (x_min, x_max, y_min, y_max) = (x_min.min(x), x_max.max(x), y_min.min(y), y_max.max(y));
         }
         let (w, h) = (self.width as f64, self.height as f64);
