@@ -67,8 +67,12 @@ pub fn lut_path_applies(scene: &Scene, lights: &[LightSource], camera: DVec3) ->
 /// The sky-view table's width in texels for a frame: the full-azimuth width where the frame's
 /// table covers φ ∈ (−π, π] (`SkyViewFrame::light_side.w`).
 fn sky_view_width(frame: &Frame) -> u32 {
-    let azimuth =
-        if frame.uniforms.sky_view.light_side[3] != 0.0 { SkyViewAzimuth::Full } else { SkyViewAzimuth::Half };
+    table_width(&frame.uniforms)
+}
+
+/// The sky-view table's width in a frame of `uniforms`: full azimuth with several lights.
+fn table_width(uniforms: &SceneUniforms) -> u32 {
+    let azimuth = if uniforms.sky_view.light_side[3] != 0.0 { SkyViewAzimuth::Full } else { SkyViewAzimuth::Half };
     azimuth.width(SKY_VIEW_LUT_WIDTH) as u32
 }
 
@@ -815,7 +819,7 @@ impl SkyRenderer {
         let sunlight =
             if path == Path::Lut && self.specialise { Sunlight::of(scene, lights, rig.position) } else { None };
         uniforms.sky_view_exact_from_column =
-            sunlight.map_or(0, |s| s.sky_view_exact_from_column(SKY_VIEW_LUT_WIDTH as u32));
+            sunlight.map_or(0, |s| s.sky_view_exact_from_column(table_width(&uniforms)));
         let mut shape = SceneShape::of(scene, lights.len(), rig.model);
         // The caller's position, not the lifted one: the stars are traced on the host in f64,
         // where the core's own surface rule holds, so they are the CPU renderer's stars.

@@ -24,6 +24,7 @@ use skyscatter::scene::{CameraModel, MultipleScatteringMode, Scene};
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct SceneShape {
     /// More than one body: light can cross other bodies (`filter_light_through_atmospheres`).
+    /// False in a pass `Sunlight` proved clear of them (`sunlit`).
     pub several_bodies: bool,
     /// More than one light: the per-pixel pass tests more than one disc (`sky_view.wgsl`).
     pub several_lights: bool,
@@ -84,10 +85,11 @@ impl SceneShape {
         }
     }
 
-    /// This shape with the light paths reduced to the transmittance LUT: for a pass whose every
-    /// shaded point `Sunlight` proved sunlit.
+    /// This shape with the light paths reduced to the atmosphere's tables and no other body in
+    /// their way: for a pass whose every shaded point `Sunlight` proved sunlit and clear of the
+    /// other bodies (the table passes draw none of them).
     pub fn sunlit(self) -> SceneShape {
-        SceneShape { exact_light_paths: false, ..self }
+        SceneShape { exact_light_paths: false, several_bodies: false, ..self }
     }
 
     /// This shape for a pass that shoots no camera rays (its pipeline serves every camera).
@@ -154,35 +156,58 @@ pub fn scene_glows(scene: &Scene) -> bool {
         .any(|g| g.zenith_radiance.max_element() > 0.0)
 }
 
-/// Where the atmosphere's table alone gives the sunlight of a LUT-path frame.
+/// Where the atmosphere's table alone gives the light of a LUT-path frame.
 ///
 /// With refraction, `body_light_transmittance` answers every point inside the shell from the
 /// refraction table (`refracted_sunlight_inside`), shadow and penumbra included: every point of
-/// a LUT-path frame qualifies. Without, it takes its transmittance-LUT branch at every point
-/// inside the shell that sees the sun's centre above its horizon (zenith angle < 90°), where
-/// the planet cannot block the sun. With one body and one parallel sun, a point at
-/// central angle θ from the camera, in the vertical plane of azimuth φ from the sun, has
-/// cos z' = cos θ cos z + sin θ cos φ sin z (z the sun's zenith angle at the camera), which over
-/// θ ∈ [0, θ_max] is least at an end. `HORIZON_MARGIN` keeps f32 round-off clear of 90°.
+/// a LUT-path frame qualifies, for a sun at any distance. Without, it takes its transmittance-LUT
+/// branch at every point inside the shell that sees the sun's centre above its horizon (zenith
+/// angle < 90°), where the planet cannot block the sun. With one body and a parallel sun, a
+/// point at central angle θ from the camera, in the vertical plane of azimuth φ from the sun,
+/// has cos z' = cos θ cos z + sin θ cos φ sin z (z the sun's zenith angle at the camera), which
+/// over θ ∈ [0, θ_max] is least at an end. `HORIZON_MARGIN` keeps f32 round-off clear of 90°.
+///
+/// Other bodies filter a light only where they cover part of its disc
+/// (`filter_light_through_bodies`: `covered_fraction` is exactly 0 beyond α_s + α_b, and the
+/// spread shadow is gated by the same test). For an airless body at distance D from the camera,
+/// seen `separation` from a light, a point within ρ of the camera sees the body's centre moved
+/// by at most asin(ρ/D), the light's (a sun at distance D_L) by asin(ρ/D_L), and the body no
+/// larger than asin(R/(D − ρ)): if the separation still exceeds α_s plus all that, the filters
+/// are 1 at every such point and the pass needs no other body (the night sky with the Moon
+/// up, the day sky with the Moon far from the Sun). Bodies with an atmosphere of their own bend
+/// light round them and are never proven clear.
 #[derive(Clone, Copy, Debug)]
 pub struct Sunlight {
-    /// The sun's zenith angle at the camera. units: rad.
-    zenith: f64,
+    /// Each light's zenith angle at the camera (`light_count` of them; unused with refraction,
+    /// the only case that admits a sun at a finite distance). units: rad.
+    zeniths: [f64; MAX_LIGHTS],
+    light_count: usize,
     /// acos(R_p / r_c) + acos(R_p / R_a): the farthest point of a view ray that grazes the
     /// ground and climbs to the top of the shell. units: rad.
     ray_reach: f64,
     bottom_radius: f64,
     /// The atmosphere refracts: the refraction table serves every point inside the shell.
     refraction: bool,
+    /// The camera's distance from the planet's centre plus the shell's radius: no point of the
+    /// shell is farther from the camera. units: m.
+    shell_reach_m: f64,
+    /// How far from the camera every other body is proven clear of every light (infinite with
+    /// one body; 0 where some body may be in the way anywhere). units: m.
+    clear_within_m: f64,
 }
 
 impl Sunlight {
-    /// The frame's geometry, or None where the tables never serve every point: several bodies,
-    /// a sun at a finite distance, the camera outside the shell, or exact transmittance asked for.
+    /// The frame's geometry, or None where the tables never serve every point: a sun at a finite
+    /// distance without refraction, the camera outside the shell, exact transmittance asked
+    /// for, or another body with an atmosphere.
     pub fn of(scene: &Scene, lights: &[LightSource], camera: DVec3) -> Option<Sunlight> {
-        let ([body], [light]) = (scene.bodies.as_slice(), lights) else { return None };
+        let (body, others) = scene.bodies.split_first()?;
         let atmosphere = body.atmosphere.as_ref()?;
-        if light.position.is_some() || scene.render.exact_transmittance {
+        let refraction = atmosphere.refraction.is_some();
+        if lights.len() > MAX_LIGHTS || scene.render.exact_transmittance {
+            return None;
+        }
+        if lights.iter().any(|l| l.position.is_some() && !refraction) {
             return None;
         }
         let rel = camera - body.centre_m;
@@ -191,41 +216,101 @@ impl Sunlight {
         if !(r_c > 0.0 && r_c < r_a) {
             return None;
         }
+        let mut zeniths = [0.0; MAX_LIGHTS];
+        for (z, light) in zeniths.iter_mut().zip(lights) {
+            *z = (rel.dot(light.direction_from(camera)) / r_c).clamp(-1.0, 1.0).acos();
+        }
+        let mut clear_within_m = f64::INFINITY;
+        for (j, other) in others.iter().enumerate() {
+            if other.atmosphere.is_some() {
+                return None;
+            }
+            for light in lights.iter().filter(|l| l.emitter != Some(j + 1)) {
+                clear_within_m = clear_within_m.min(clear_reach(light, other.centre_m, other.radius_m, camera));
+            }
+        }
         let ground_reach = (r_p / r_c.max(r_p)).acos();
         Some(Sunlight {
-            zenith: (rel.dot(light.direction) / r_c).clamp(-1.0, 1.0).acos(),
+            zeniths,
+            light_count: lights.len(),
             ray_reach: ground_reach + (r_p / r_a).acos(),
             bottom_radius: r_p,
-            refraction: atmosphere.refraction.is_some(),
+            refraction,
+            shell_reach_m: r_c + r_a,
+            clear_within_m,
         })
     }
 
-    /// Whether points up to `reach` from the camera at azimuth cos φ ≥ `cos_phi` from the sun all
-    /// see it above their horizon.
+    /// Whether points up to `reach` from the camera at azimuth cos φ ≥ `cos_phi` from the first
+    /// light (any azimuth for the others) all see every light above their horizon.
     fn sunlit(&self, reach: f64, cos_phi: f64) -> bool {
         if self.refraction {
             return true;
         }
-        let (sin_z, cos_z) = self.zenith.sin_cos();
-        let far = reach.cos() * cos_z + reach.sin() * cos_phi * sin_z;
-        cos_z.min(far) > HORIZON_MARGIN.sin()
+        self.zeniths[..self.light_count].iter().enumerate().all(|(l, &zenith)| {
+            let (sin_z, cos_z) = zenith.sin_cos();
+            let cos_phi = if l == 0 { cos_phi } else { -1.0 };
+            let far = reach.cos() * cos_z + reach.sin() * cos_phi * sin_z;
+            cos_z.min(far) > HORIZON_MARGIN.sin()
+        })
     }
 
     /// The aerial-perspective froxels, out to `distance_m` from the camera (a chord of that
     /// length spans at most 2 asin(D / 2R_p)).
     pub fn froxels_sunlit(&self, distance_m: f64) -> bool {
         let reach = 2.0 * (distance_m / (2.0 * self.bottom_radius)).min(1.0).asin();
-        self.sunlit(reach.min(self.ray_reach), -1.0)
+        distance_m <= self.clear_within_m && self.sunlit(reach.min(self.ray_reach), -1.0)
     }
 
     /// The first column of a `width`-column sky-view LUT whose view rays may reach a point that
-    /// does not see the sun: the columns before it need only the table. Column i holds
-    /// cos φ = 1 − 2 (i/(width − 1))², decreasing with i (`mu_cos_phi_from_sky_view_uv`).
+    /// does not see a light, or that another body may shade: the columns before it need only the
+    /// table. With one light, column i of the half table holds cos φ = 1 − 2 (i/(width − 1))²,
+    /// decreasing with i (`mu_cos_phi_from_sky_view_uv`); with several, the full table's columns
+    /// are all or none.
     pub fn sky_view_exact_from_column(&self, width: u32) -> u32 {
+        if self.shell_reach_m > self.clear_within_m {
+            return 0;
+        }
+        if self.light_count > 1 {
+            return if self.sunlit(self.ray_reach, -1.0) { width } else { 0 };
+        }
         let last = width.saturating_sub(1).max(1) as f64;
         (0..width).find(|&i| !self.sunlit(self.ray_reach, 1.0 - 2.0 * (i as f64 / last).powi(2))).unwrap_or(width)
     }
 }
+
+/// The distance from `camera` within which an airless sphere (centre, radius) covers no part of
+/// `light`'s disc at any point (see `Sunlight`): the largest ρ with
+/// asin(R/(D − ρ)) + asin(ρ/D) + asin(ρ/D_L) ≤ separation − α_s − `CLEARANCE_MARGIN`, found by
+/// bisection (the left side grows with ρ). units: m.
+fn clear_reach(light: &LightSource, centre: DVec3, radius: f64, camera: DVec3) -> f64 {
+    let to_body = centre - camera;
+    let d = to_body.length();
+    let d_light = light.position.map_or(f64::INFINITY, |p| (p - camera).length());
+    let separation = to_body.angle_between(light.direction_from(camera));
+    let budget = separation - light.angular_radius - CLEARANCE_MARGIN;
+    let spread = |rho: f64| (radius / (d - rho)).asin() + (rho / d).asin() + (rho / d_light).min(1.0).asin();
+    let far = (d - radius).min(d_light);
+    // False for NaN too: a degenerate geometry is never proven clear.
+    let clear_at_camera = d > radius && spread(0.0) <= budget;
+    if !clear_at_camera {
+        return 0.0;
+    }
+    let (mut lo, mut hi) = (0.0, far);
+    for _ in 0..64 {
+        let mid = 0.5 * (lo + hi);
+        if spread(mid) <= budget {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
+}
+
+/// Angle kept between a light's disc and another body's before that body is left out of a
+/// pass's light paths. units: rad (0.5°, far above f32 round-off of directions, 1e-7 rad).
+pub const CLEARANCE_MARGIN: f64 = 0.5 * std::f64::consts::PI / 180.0;
 
 /// Angle kept between the sun and any shaded point's horizon before the light paths are
 /// specialised away. units: rad (0.5°, far above f32 round-off of directions, 1e-7 rad).
@@ -296,5 +381,55 @@ mod tests {
     fn space_views_and_eclipses_are_never_specialised() {
         assert!(sunlight("earth-orbit", 30.0).is_none());
         assert!(sunlight("lunar-eclipse", 30.0).is_none());
+        // The Moon in front of the Sun: it shades the air round the camera, so no column and no
+        // froxel leaves it out.
+        let eclipse = preset_sunlight("solar-eclipse").unwrap();
+        assert_eq!(eclipse.sky_view_exact_from_column(2 * SKY_VIEW_LUT_WIDTH as u32), 0);
+        assert!(!eclipse.froxels_sunlit(f64::from(AERIAL_PERSPECTIVE_DISTANCE_M)));
+    }
+
+    fn preset_sunlight(name: &str) -> Option<Sunlight> {
+        let scene = presets::scene(name).unwrap();
+        let lights = skyscatter::lit_bodies::scene_lights(&scene);
+        Sunlight::of(&scene, &lights, CameraRig::from_scene(&scene).position)
+    }
+
+    #[test]
+    fn a_moon_far_from_the_sun_and_several_suns_need_only_the_table() {
+        // `earth-moonlit`: the Moon 40° up is a body and a light, the Sun 30° below the
+        // horizon; the Moon is 150° from the Sun, far beyond the 2.5° of parallax and size a
+        // point of the shell could see it move by. `binary-sunset`: two suns, no other body.
+        let full = 2 * SKY_VIEW_LUT_WIDTH as u32;
+        for name in ["earth-moonlit", "binary-sunset"] {
+            let s = preset_sunlight(name).unwrap();
+            assert_eq!(s.sky_view_exact_from_column(full), full, "{name}");
+            assert!(s.froxels_sunlit(f64::from(AERIAL_PERSPECTIVE_DISTANCE_M)), "{name}");
+        }
+    }
+
+    #[test]
+    fn the_clear_reach_is_where_the_moon_touches_the_sun() {
+        // A Moon (radius 1737 km) at 384 400 km, 3° from a parallel sun of radius 0.267°: the
+        // reach ρ solves asin(R/(D − ρ)) + asin(ρ/D) = 3° − 0.267° − 0.5°, and a point that far
+        // off toward the Sun's side of the line of sight sees the Moon's limb touch the Sun's
+        // margin.
+        let deg = std::f64::consts::PI / 180.0;
+        let (d, radius, alpha) = (384_400e3, 1_737e3, 0.267 * deg);
+        let sun = LightSource {
+            direction: DVec3::new((3.0 * deg).sin(), 0.0, (3.0 * deg).cos()),
+            angular_radius: alpha,
+            irradiance: skyscatter::units::Spectrum::splat(1.0),
+            position: None,
+            limb_darkening: skyscatter::solar_disc::LimbDarkening::solar([680.0, 550.0, 440.0]),
+            emitter: None,
+        };
+        let rho = clear_reach(&sun, DVec3::new(0.0, 0.0, d), radius, DVec3::ZERO);
+        let budget = 3.0 * deg - alpha - CLEARANCE_MARGIN;
+        let used = (radius / (d - rho)).asin() + (rho / d).asin();
+        assert!((used - budget).abs() < 1e-12, "ρ = {rho} m uses {used} of {budget} rad");
+        assert!(rho > 1.0e6 && rho < 2.0e7, "ρ = {rho} m");
+        // Nothing is clear where the discs already overlap from the camera.
+        let touching = LightSource { direction: DVec3::Z, ..sun };
+        assert_eq!(clear_reach(&touching, DVec3::new(0.0, 0.0, d), radius, DVec3::ZERO), 0.0);
     }
 }

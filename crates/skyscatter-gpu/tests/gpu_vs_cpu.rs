@@ -81,14 +81,25 @@ fn earth_deep_twilight() {
 #[test]
 fn sunlit_specialisation_draws_the_general_picture() {
     let Some(h) = harness("sunlit-specialisation") else { return };
+    let mut cases = Vec::new();
     for elevation_deg in [3.0, 40.0] {
         let mut s = scene("earth", 160, 90);
         s.suns[0].elevation_deg = elevation_deg;
         s.camera.view_azimuth_deg = 0.0; // away from the sun
+        cases.push((format!("sun {elevation_deg}°"), s));
+    }
+    // Several lights, and another body clear of them: `earth-moonlit`'s Moon (a body and a
+    // light, 150° from the Sun below the horizon) and `binary-sunset`'s two suns. Their tables
+    // leave out the other bodies' filters and the exact light paths (shape.rs); the picture,
+    // the Moon's surface included, is the general one's to the same bound.
+    for name in ["earth-moonlit", "binary-sunset"] {
+        cases.push((name.to_string(), scene(name, 160, 90)));
+    }
+    for (name, s) in cases {
         let specialised = h.render_specialised(&s, true);
         let general = h.render_specialised(&s, false);
         let peak = general.pixels.iter().flatten().fold(0.0f32, |m, &v| m.max(v));
-        assert!(peak > 0.0, "sun {elevation_deg}°: black picture");
+        assert!(peak > 0.0, "{name}: black picture");
         let worst = specialised
             .pixels
             .iter()
@@ -96,7 +107,7 @@ fn sunlit_specialisation_draws_the_general_picture() {
             .zip(general.pixels.iter().flatten())
             .map(|(&a, &b)| f64::from((a - b).abs() / b.max(1e-3 * peak)))
             .fold(0.0, f64::max);
-        assert!(worst <= 1e-4, "sun {elevation_deg}°: specialised differs from general by {worst:e} (relative)");
+        assert!(worst <= 1e-4, "{name}: specialised differs from general by {worst:e} (relative)");
     }
 }
 
