@@ -42,7 +42,7 @@ pub enum Resource {
     /// of a buffer made with `STORAGE` usage besides `UNIFORM`.
     ToneMapOut,
     /// Bilinear, clamp-to-edge: the hardware filtering of the tables stored in a filterable
-    /// format (`SKY_VIEW_LUT_FORMAT`).
+    /// format (`sky_view_lut_format`).
     LinearSampler,
     /// One step of `record_environment` (`uniforms::EnvironmentParams`).
     EnvironmentParams,
@@ -82,15 +82,39 @@ pub const ROD_IMAGE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
 /// The LUTs' texel format: half floats cannot hold the 1e-4 transmittances of long paths.
 pub const LUT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 
-/// The sky-view LUT's texel format. It holds radiance seen by the camera, which spans no
-/// decades the way a transmittance does, so half floats (11-bit significands, 5e-4 relative)
-/// keep the GPU within its bound against the CPU; unlike Rgba32Float they are filterable on
-/// every WebGPU device, so each pixel reads the table with one hardware-filtered sample. Their
-/// range is not the sky's, whose radiance runs from 10 (a sunlit aureole) to 10⁻⁸ W m⁻² sr⁻¹
-/// nm⁻¹ (a moonlit night), where half floats keep only subnormals or zero: the table is stored
-/// scaled by a power of two that puts its brightest texel near 2¹² (`sky_view_encode.wgsl`),
-/// the exponent in alpha.
-pub const SKY_VIEW_LUT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+/// The sky-view LUT's texel format on a device with `features`, which every pixel reads with one
+/// hardware-filtered sample: Rgba32Float where the device filters it (`FLOAT32_FILTERABLE`,
+/// optional in WebGPU; SwiftShader, lavapipe and desktop GPUs have it), else Rgba16Float, which
+/// every WebGPU device filters. The sky's radiance runs from 10 (a sunlit aureole) to 10⁻⁸
+/// W m⁻² sr⁻¹ nm⁻¹ (a moonlit night), where half floats keep only subnormals or zero, so the
+/// table is stored scaled by a power of two that puts its brightest texel near 2¹²
+/// (`sky_view_encode.wgsl`), the exponent in alpha; in half floats it then keeps 11-bit
+/// significands (5e-4 relative), within the GPU's bound against the CPU. In f32 the scaling is
+/// exact and the filter converts no half floats: on SwiftShader the static viewer frame took
+/// 76–81 ms against 81–126 ms in half floats (three interleaved runs of 60 frames each).
+pub fn sky_view_lut_format(features: wgpu::Features) -> wgpu::TextureFormat {
+    if features.contains(wgpu::Features::FLOAT32_FILTERABLE) {
+        wgpu::TextureFormat::Rgba32Float
+    } else {
+        wgpu::TextureFormat::Rgba16Float
+    }
+}
+
+/// The texel formats a renderer's shaders and bind group layouts are made for: the picture's
+/// (and the aerial-perspective output's), given by the caller, and the sky-view table's, which
+/// the device decides (`sky_view_lut_format`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TexelFormats {
+    pub output: wgpu::TextureFormat,
+    pub sky_view_lut: wgpu::TextureFormat,
+}
+
+impl TexelFormats {
+    /// Pictures in `output` on a device with `features`.
+    pub fn new(output: wgpu::TextureFormat, features: wgpu::Features) -> Self {
+        Self { output, sky_view_lut: sky_view_lut_format(features) }
+    }
+}
 
 pub const ALL_RESOURCES: &[Resource] = &[
     Resource::Scene,
@@ -210,12 +234,11 @@ impl Resource {
         }
     }
 
-    /// The declaration after `var`: address space, name and type. `output` is the format of
-    /// the picture (and of the aerial-perspective output).
-    pub fn wgsl_declaration(self, output: wgpu::TextureFormat) -> String {
+    /// The declaration after `var`: address space, name and type, for textures of `formats`.
+    pub fn wgsl_declaration(self, formats: TexelFormats) -> String {
         let lut = wgsl_texel_format(LUT_FORMAT);
-        let sky_view = wgsl_texel_format(SKY_VIEW_LUT_FORMAT);
-        let out = wgsl_texel_format(output);
+        let sky_view = wgsl_texel_format(formats.sky_view_lut);
+        let out = wgsl_texel_format(formats.output);
         let name = self.wgsl_name();
         match self {
             Resource::Scene => format!("<uniform> {name}: SceneUniforms"),
@@ -263,20 +286,16 @@ impl Resource {
     }
 
     /// `@group(0) @binding(n) var… ;`
-    pub fn wgsl_binding(self, output: wgpu::TextureFormat) -> String {
-        format!("@group(0) @binding({}) var{};\n", self.binding(), self.wgsl_declaration(output))
+    pub fn wgsl_binding(self, formats: TexelFormats) -> String {
+        format!("@group(0) @binding({}) var{};\n", self.binding(), self.wgsl_declaration(formats))
     }
 
-    pub fn layout_entry(self, output: wgpu::TextureFormat) -> wgpu::BindGroupLayoutEntry {
-        self.layout_entry_in(output, wgpu::ShaderStages::COMPUTE)
+    pub fn layout_entry(self, formats: TexelFormats) -> wgpu::BindGroupLayoutEntry {
+        self.layout_entry_in(formats, wgpu::ShaderStages::COMPUTE)
     }
 
     /// `layout_entry` for the shader stages `visibility` (a render pass's fragment stage).
-    pub fn layout_entry_in(
-        self,
-        output: wgpu::TextureFormat,
-        visibility: wgpu::ShaderStages,
-    ) -> wgpu::BindGroupLayoutEntry {
+    pub fn layout_entry_in(self, formats: TexelFormats, visibility: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
         use wgpu::{
             BindingType, BufferBindingType, SamplerBindingType, StorageTextureAccess, TextureSampleType,
             TextureViewDimension,
@@ -318,12 +337,12 @@ impl Resource {
             }
             Resource::RodImageOut => storage_texture(ROD_IMAGE_FORMAT, TextureViewDimension::D2),
             Resource::SkyViewRadianceOut => storage_texture(LUT_FORMAT, TextureViewDimension::D2),
-            Resource::SkyViewLutOut => storage_texture(SKY_VIEW_LUT_FORMAT, TextureViewDimension::D2),
+            Resource::SkyViewLutOut => storage_texture(formats.sky_view_lut, TextureViewDimension::D2),
             Resource::AerialInscattering | Resource::AerialTransmittance => texture(TextureViewDimension::D3),
             Resource::AerialInscatteringOut | Resource::AerialTransmittanceOut => {
                 storage_texture(LUT_FORMAT, TextureViewDimension::D3)
             }
-            Resource::Output | Resource::ColorOut => storage_texture(output, TextureViewDimension::D2),
+            Resource::Output | Resource::ColorOut => storage_texture(formats.output, TextureViewDimension::D2),
             Resource::DepthIn => BindingType::Texture {
                 sample_type: TextureSampleType::Depth,
                 view_dimension: TextureViewDimension::D2,

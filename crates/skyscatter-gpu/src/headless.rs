@@ -31,6 +31,13 @@ impl Gpu {
     /// browser's WebGPU); a typed error naming the missing driver when there is none.
     /// `WGPU_BACKEND` (wgpu's own variable, e.g. `vulkan` or `dx12`) narrows the choice.
     pub fn new() -> Result<Self, Error> {
+        Self::without_features(wgpu::Features::empty())
+    }
+
+    /// `new` with none of `excluded` on the device, whatever the adapter has: the paths a device
+    /// without them takes (e.g. the half-float sky-view table of a device that cannot filter
+    /// f32, `bindings::sky_view_lut_format`), drawn on one that has them.
+    pub fn without_features(excluded: wgpu::Features) -> Result<Self, Error> {
         let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
         if std::env::var_os("WGPU_BACKEND").is_none() {
             desc.backends = wgpu::Backends::PRIMARY;
@@ -41,10 +48,14 @@ impl Gpu {
             ..Default::default()
         }))
         .map_err(|_| Error::Output(NO_ADAPTER.into()))?;
-        let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY);
+        let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY)
+            && !excluded.contains(wgpu::Features::TIMESTAMP_QUERY);
         let mut required_features = if timestamps { wgpu::Features::TIMESTAMP_QUERY } else { wgpu::Features::empty() };
         // The stars add up in f32 where the device blends it (`bindings::star_radiance_format`).
         required_features |= adapter.features() & wgpu::Features::FLOAT32_BLENDABLE;
+        // The sky-view table in f32 where the device filters it (`bindings::sky_view_lut_format`).
+        required_features |= adapter.features() & wgpu::Features::FLOAT32_FILTERABLE;
+        required_features &= !excluded;
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("skyscatter"),
             required_features,

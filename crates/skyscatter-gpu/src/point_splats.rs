@@ -141,14 +141,14 @@ pub fn star_radiance_scale(irradiance_sum: f64, rig: &CameraRig) -> f32 {
 }
 
 impl PointSplats {
-    pub(super) fn new(device: &wgpu::Device, output_format: wgpu::TextureFormat) -> Self {
+    pub(super) fn new(device: &wgpu::Device, formats: crate::bindings::TexelFormats) -> Self {
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some(POINT_SPLATS_MODULE),
-            source: wgpu::ShaderSource::Wgsl(crate::shaders::assemble(POINT_SPLATS_MODULE, &[], output_format).into()),
+            source: wgpu::ShaderSource::Wgsl(crate::shaders::assemble(POINT_SPLATS_MODULE, &[], formats).into()),
         });
         let entries: Vec<_> = crate::shaders::resources(POINT_SPLATS_MODULE, &[])
             .iter()
-            .map(|r| r.layout_entry_in(output_format, wgpu::ShaderStages::VERTEX))
+            .map(|r| r.layout_entry_in(formats, wgpu::ShaderStages::VERTEX))
             .collect();
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("point splats"),

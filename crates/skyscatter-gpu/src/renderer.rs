@@ -25,7 +25,7 @@
 //! changes (25 ms for the 9,000 stars of the catalogue) and drawn by a render pass into a star
 //! radiance texture before each picture pass, which adds its pixel's texel (`point_splats.rs`).
 
-use crate::bindings::{Resource, LUT_FORMAT, ROD_IMAGE_FORMAT, SKY_VIEW_LUT_FORMAT};
+use crate::bindings::{Resource, TexelFormats, LUT_FORMAT, ROD_IMAGE_FORMAT};
 use crate::constants::*;
 use crate::shaders::Pass;
 use crate::shape::{SceneShape, Sunlight};
@@ -340,14 +340,14 @@ fn begin_full_screen<'e>(
 pub const DISPLAY_MODULE: &str = "display_sky_view";
 
 impl DisplayPass {
-    fn new(device: &wgpu::Device, output_format: wgpu::TextureFormat) -> Self {
+    fn new(device: &wgpu::Device, formats: TexelFormats) -> Self {
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some(DISPLAY_MODULE),
-            source: wgpu::ShaderSource::Wgsl(crate::shaders::assemble(DISPLAY_MODULE, &[], output_format).into()),
+            source: wgpu::ShaderSource::Wgsl(crate::shaders::assemble(DISPLAY_MODULE, &[], formats).into()),
         });
         let entries: Vec<_> = crate::shaders::resources(DISPLAY_MODULE, &[])
             .iter()
-            .map(|r| r.layout_entry_in(output_format, wgpu::ShaderStages::FRAGMENT))
+            .map(|r| r.layout_entry_in(formats, wgpu::ShaderStages::FRAGMENT))
             .collect();
         let layout = device
             .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("display"), entries: &entries });
@@ -495,11 +495,12 @@ impl SkyRenderer {
     /// a storage-capable format for the targets given to `record`).
     pub fn new(device: &wgpu::Device, queue: &wgpu::Queue, output_format: wgpu::TextureFormat) -> Self {
         let _ = crate::bindings::wgsl_texel_format(output_format);
+        let formats = TexelFormats::new(output_format, device.features());
         let mut layouts = HashMap::new();
         let mut pipeline_layouts = HashMap::new();
         let mut modules: HashMap<&'static str, wgpu::ShaderModule> = HashMap::new();
         for pass in Pass::ALL {
-            let entries: Vec<_> = pass.resources().iter().map(|r| r.layout_entry(output_format)).collect();
+            let entries: Vec<_> = pass.resources().iter().map(|r| r.layout_entry(formats)).collect();
             let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some(pass.label()),
                 entries: &entries,
@@ -507,7 +508,7 @@ impl SkyRenderer {
             modules.entry(pass.module()).or_insert_with(|| {
                 device.create_shader_module(wgpu::ShaderModuleDescriptor {
                     label: Some(pass.module()),
-                    source: wgpu::ShaderSource::Wgsl(pass.source(output_format).into()),
+                    source: wgpu::ShaderSource::Wgsl(pass.source(formats).into()),
                 })
             });
             let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -552,7 +553,7 @@ impl SkyRenderer {
         // At the full-azimuth width; a half table fills the left half (`sky_view.wgsl`).
         let sky_view_size = extent(SkyViewAzimuth::Full.width(SKY_VIEW_LUT_WIDTH), SKY_VIEW_LUT_HEIGHT, 1);
         let sky_view =
-            table_in(device, "sky-view LUT", sky_view_size, d2, wgpu::TextureViewDimension::D2, SKY_VIEW_LUT_FORMAT);
+            table_in(device, "sky-view LUT", sky_view_size, d2, wgpu::TextureViewDimension::D2, formats.sky_view_lut);
         let sky_view_radiance = table(device, "sky-view radiance", sky_view_size, d2, wgpu::TextureViewDimension::D2);
         let linear_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("linear, clamp to edge"),
@@ -601,8 +602,8 @@ impl SkyRenderer {
             pipeline_layouts,
             modules,
             pipelines: HashMap::new(),
-            display: DisplayPass::new(device, output_format),
-            point_splats: point_splats::PointSplats::new(device, output_format),
+            display: DisplayPass::new(device, formats),
+            point_splats: point_splats::PointSplats::new(device, formats),
             scene_buffer,
             transmittance,
             multiple_scattering,

@@ -130,15 +130,15 @@ pub fn resources(name: &str, outputs: &[Resource]) -> Vec<Resource> {
 }
 
 /// The complete source of module `name` with its needs (see the module docs), binding
-/// `outputs` besides what its modules read. `output_format` is the picture's storage format.
-pub fn assemble(name: &str, outputs: &[Resource], output_format: wgpu::TextureFormat) -> String {
+/// `outputs` besides what its modules read, for textures of `formats`.
+pub fn assemble(name: &str, outputs: &[Resource], formats: crate::bindings::TexelFormats) -> String {
     let mut s = wgsl_constants();
     s.push_str(&crate::shape::SceneShape::wgsl_overrides());
     s.push_str("\n// ---- types.wgsl\n");
     s.push_str(module("types").source);
     s.push_str("\n// ---- bindings (generated from bindings.rs)\n");
     for r in resources(name, outputs) {
-        s.push_str(&r.wgsl_binding(output_format));
+        s.push_str(&r.wgsl_binding(formats));
     }
     for m in closure(name).into_iter().filter(|m| m.name != "types") {
         s.push_str(&format!("\n// ---- {}.wgsl\n", m.name));
@@ -359,8 +359,8 @@ impl Pass {
         resources(self.module(), self.outputs())
     }
 
-    pub fn source(self, output_format: wgpu::TextureFormat) -> String {
-        assemble(self.module(), self.outputs(), output_format)
+    pub fn source(self, formats: crate::bindings::TexelFormats) -> String {
+        assemble(self.module(), self.outputs(), formats)
     }
 
     /// A short label for benchmarks and debuggers.

@@ -72,6 +72,19 @@ fn earth_deep_twilight() {
     check("earth-deep-twilight", &s, Path::Lut);
 }
 
+/// The largest |a − b| / b over the channels of two pictures, b floored at 10⁻³ of `b`'s peak
+/// (the darkest pixels' round-off is not a relative error); a black `b` fails (`name`).
+fn largest_relative_difference(a: &skyscatter_gpu::Image, b: &skyscatter_gpu::Image, name: &str) -> f64 {
+    let peak = b.pixels.iter().flatten().fold(0.0f32, |m, &v| m.max(v));
+    assert!(peak > 0.0, "{name}: black picture");
+    a.pixels
+        .iter()
+        .flatten()
+        .zip(b.pixels.iter().flatten())
+        .map(|(&x, &y)| f64::from((x - y).abs() / y.max(1e-3 * peak)))
+        .fold(0.0, f64::max)
+}
+
 /// The sunlit pipelines (shape.rs) leave out only code the frame never runs, so they draw what
 /// the general ones draw. A sun 3° up gives both kinds in one frame: the sky-view columns toward
 /// the sun are sunlit, the ones away from it reach the Earth's shadow low over the anti-solar
@@ -98,16 +111,34 @@ fn sunlit_specialisation_draws_the_general_picture() {
     for (name, s) in cases {
         let specialised = h.render_specialised(&s, true);
         let general = h.render_specialised(&s, false);
-        let peak = general.pixels.iter().flatten().fold(0.0f32, |m, &v| m.max(v));
-        assert!(peak > 0.0, "{name}: black picture");
-        let worst = specialised
-            .pixels
-            .iter()
-            .flatten()
-            .zip(general.pixels.iter().flatten())
-            .map(|(&a, &b)| f64::from((a - b).abs() / b.max(1e-3 * peak)))
-            .fold(0.0, f64::max);
+        let worst = largest_relative_difference(&specialised, &general, &name);
         assert!(worst <= 1e-4, "{name}: specialised differs from general by {worst:e} (relative)");
+    }
+}
+
+/// A device that cannot filter f32 reads the sky-view table in half floats
+/// (`bindings::sky_view_lut_format`): its pictures are the f32 table's to half floats'
+/// rounding. Each texel keeps an 11-bit significand after the table's scaling (2⁻¹¹ = 4.9·10⁻⁴
+/// relative per channel; measured: 9.0·10⁻⁴ at worst in `earth` on lavapipe, the filter's weights
+/// rounding too); 2·10⁻³ per pixel admits that and nothing like a wrong scale (a factor
+/// 2 at least) or an unscaled night (all subnormal: 100 %). The moonlit night is 10⁻⁶ of the
+/// day, where unscaled half floats keep no digit.
+#[test]
+fn a_half_float_sky_view_table_draws_the_f32_picture() {
+    let Some(h) = harness("half-float-sky-view") else { return };
+    if !h.gpu.device.features().contains(wgpu::Features::FLOAT32_FILTERABLE) {
+        eprintln!("{}: filters no f32, so every test draws with the half-float table", h.gpu.adapter_name());
+        return;
+    }
+    let half = skyscatter_gpu::Gpu::without_features(wgpu::Features::FLOAT32_FILTERABLE).unwrap();
+    let mut renderer = skyscatter_gpu::SkyRenderer::new(&half.device, &half.queue, wgpu::TextureFormat::Rgba32Float);
+    for name in ["earth", "earth-moonlit"] {
+        let s = scene(name, 160, 90);
+        let f32_picture = h.render(&s);
+        let half_picture = skyscatter_gpu::headless::render_image(&half, &mut renderer, &s).unwrap();
+        assert_eq!(half_picture.path, Path::Lut, "{name}");
+        let worst = largest_relative_difference(&half_picture, &f32_picture, name);
+        assert!(worst <= 2e-3, "{name}: half-float table differs from f32 by {worst:e} (relative)");
     }
 }
 

@@ -2,10 +2,17 @@
 //! it needs), and what host and shaders share agrees: binding indices, workgroup sizes and the
 //! layout of every uniform struct.
 
-use skyscatter_gpu::bindings::Resource;
+use skyscatter_gpu::bindings::{Resource, TexelFormats};
 use skyscatter_gpu::constants::*;
 use skyscatter_gpu::shaders::{assemble, Pass, MODULES};
 use skyscatter_gpu::uniforms::host_layouts;
+
+/// Pictures and the sky-view table in f32 (a device that filters f32), and both in half floats
+/// (one that does not: `bindings::sky_view_lut_format`).
+const F32: TexelFormats =
+    TexelFormats { output: wgpu::TextureFormat::Rgba32Float, sky_view_lut: wgpu::TextureFormat::Rgba32Float };
+const BOTH_FORMATS: [TexelFormats; 2] =
+    [F32, TexelFormats { output: wgpu::TextureFormat::Rgba16Float, sky_view_lut: wgpu::TextureFormat::Rgba16Float }];
 
 fn parse_and_validate(name: &str, source: &str) -> (naga::Module, naga::valid::ModuleInfo) {
     let module =
@@ -21,10 +28,10 @@ fn every_wgsl_file_parses_and_validates() {
     // Library modules with what they need; passes through their `Pass` (they bind outputs).
     let pass_modules: Vec<&str> = Pass::ALL.iter().map(|p| p.module()).collect();
     for m in MODULES.iter().filter(|m| !pass_modules.contains(&m.name)) {
-        parse_and_validate(m.name, &assemble(m.name, &[], wgpu::TextureFormat::Rgba32Float));
+        parse_and_validate(m.name, &assemble(m.name, &[], F32));
     }
     for pass in Pass::ALL {
-        for format in [wgpu::TextureFormat::Rgba32Float, wgpu::TextureFormat::Rgba16Float] {
+        for format in BOTH_FORMATS {
             let (module, _) = parse_and_validate(pass.label(), &pass.source(format));
             assert!(
                 module.entry_points.iter().any(|e| e.name == pass.entry_point()),
@@ -49,7 +56,7 @@ fn every_shader_file_is_listed() {
 #[test]
 fn bindings_and_workgroup_sizes_match_the_host() {
     for pass in Pass::ALL {
-        let (module, _) = parse_and_validate(pass.label(), &pass.source(wgpu::TextureFormat::Rgba32Float));
+        let (module, _) = parse_and_validate(pass.label(), &pass.source(F32));
         let bound: Vec<(String, u32, u32)> = module
             .global_variables
             .iter()
@@ -91,7 +98,7 @@ fn bindings_and_workgroup_sizes_match_the_host() {
 
 #[test]
 fn generated_constants_equal_the_rust_values() {
-    let source = assemble("types", &[], wgpu::TextureFormat::Rgba32Float);
+    let source = assemble("types", &[], F32);
     let (module, _) = parse_and_validate("constants", &source);
     for (name, value) in shared_constants() {
         let (_, c) = module
@@ -115,8 +122,7 @@ fn generated_constants_equal_the_rust_values() {
 fn uniform_layouts_match_naga() {
     // The structs of `types.wgsl`, and the tone map's of `tone_map.wgsl` (which the web
     // viewer's display passes include without the rest).
-    let source =
-        assemble("types", &[], wgpu::TextureFormat::Rgba32Float) + skyscatter_gpu::shaders::module("tone_map").source;
+    let source = assemble("types", &[], F32) + skyscatter_gpu::shaders::module("tone_map").source;
     let (module, _) = parse_and_validate("types", &source);
     let mut layouter = naga::proc::Layouter::default();
     layouter.update(module.to_ctx()).unwrap();
@@ -173,7 +179,7 @@ fn every_pass_translates_to_spirv_msl_and_hlsl_in_every_specialisation() {
     // (label, source, what the MSL and the HLSL must contain): the compute passes, and the
     // render passes of `record_display` and of the stars (vertex and fragment).
     let mut sources: Vec<(&str, String, &str, &str)> = Vec::new();
-    for format in [wgpu::TextureFormat::Rgba32Float, wgpu::TextureFormat::Rgba16Float] {
+    for format in BOTH_FORMATS {
         for pass in Pass::ALL {
             sources.push((pass.label(), pass.source(format), "kernel void", "[numthreads("));
         }

@@ -105,6 +105,9 @@ impl Viewer {
                 // The adapter's own limits: the renderer's tables and passes fit WebGPU's defaults,
                 // and asking for no less than the adapter has never fails.
                 required_limits: adapter.limits(),
+                // The sky-view table in f32 where the device filters it
+                // (`bindings::sky_view_lut_format`).
+                required_features: adapter.features() & wgpu::Features::FLOAT32_FILTERABLE,
                 ..Default::default()
             })
             .await
