@@ -6,8 +6,14 @@
 // the medians and the ratios to Sky and takram, and writes them as JSON (--out FILE).
 //
 //   node crates/skyscatter-web/bench/bench.mjs [--frames 10] [--warmup 2] [--width 1280]
-//     [--height 720] [--out FILE] [--only viewer,viewer_sun,sky,takram] [--viewer-query QUERY]
-//     [--timeout-min 60] [--shots DIR]
+//     [--height 720] [--rounds 1] [--out FILE] [--only viewer,viewer_sun,sky,takram]
+//     [--viewer-query QUERY] [--timeout-min 60] [--shots DIR]
+//
+// A software rasteriser shares the machine's cores with whatever else runs there, and a shared
+// machine's load comes and goes over minutes: one page measured a minute after another can be
+// half again slower for nothing it did. `--rounds R` measures every page R times, the pages in
+// turn within each round, and reports each page's median over the rounds and each ratio's median
+// over the rounds' own ratios (pages measured minutes apart, not tens of minutes).
 //
 // The viewer times its own frames (`?bench=N`: submit to onSubmittedWorkDone, after its own
 // warm-up); the WebGL pages (pages/peers.js) time render + a 1-pixel readPixels. Every page must
@@ -23,16 +29,19 @@ const here = path.dirname(fileURLToPath(import.meta.url));
 // The sun-moving case's step per frame. units: degrees of elevation.
 const SUNSTEP = 0.1;
 
-const USAGE = `usage: bench.mjs [--frames N] [--warmup K] [--width W] [--height H] [--out FILE]
+const USAGE = `usage: bench.mjs [--frames N] [--warmup K] [--width W] [--height H] [--rounds R] [--out FILE]
                 [--only viewer,viewer_sun,sky,takram] [--viewer-query QUERY] [--timeout-min M] [--shots DIR]`;
 
 function parseArgs(argv) {
   const o = {
-    frames: 10, warmup: 2, width: 1280, height: 720, out: null, only: ['sky', 'takram', 'viewer', 'viewer_sun'],
+    frames: 10, warmup: 2, width: 1280, height: 720, rounds: 1, out: null, only: ['sky', 'takram', 'viewer', 'viewer_sun'],
     viewerQuery: null,
     timeoutMin: 60, shots: null,
   };
-  const ints = { '--frames': 'frames', '--warmup': 'warmup', '--width': 'width', '--height': 'height', '--timeout-min': 'timeoutMin' };
+  const ints = {
+    '--frames': 'frames', '--warmup': 'warmup', '--width': 'width', '--height': 'height', '--rounds': 'rounds',
+    '--timeout-min': 'timeoutMin',
+  };
   for (let i = 0; i < argv.length; i++) {
     const a = argv[i];
     const [flag, inline] = a.includes('=') ? [a.slice(0, a.indexOf('=')), a.slice(a.indexOf('=') + 1)] : [a, null];
@@ -201,6 +210,8 @@ async function main() {
   const servers = [];
   let browser;
   const results = {};
+  // Per round, each page's median frame time. units: ms.
+  const rounds = [];
   const failures = [];
   const consoleErrors = {};
   try {
@@ -209,7 +220,7 @@ async function main() {
     const viewerServer = opt.only.some((p) => p.startsWith('viewer')) ? await startServer() : null;
     if (viewerServer) servers.push(viewerServer);
     browser = await launch(WEBGPU_ARGS);
-    log(`chromium ${browser.version()}, ${opt.width}×${opt.height}, ${opt.frames} frames`);
+    log(`chromium ${browser.version()}, ${opt.width}×${opt.height}, ${opt.frames} frames, ${opt.rounds} round(s)`);
 
     const peers = {
       sky: {
@@ -234,12 +245,12 @@ async function main() {
       },
     };
 
-    for (const name of opt.only) {
+    for (let round = 0; round < opt.rounds; round++) for (const name of opt.only) {
       const peer = peers[name];
-      const errors = { page: [], console: [] };
-      consoleErrors[name] = errors.console;
+      // Console errors of every round of the page in one list (any of them fails the run).
+      const errors = { page: [], console: (consoleErrors[name] ??= []) };
       const t0 = Date.now();
-      log(`${name}: start (${peer.label})`);
+      log(`${name}: start (${peer.label})${opt.rounds > 1 ? `, round ${round + 1} of ${opt.rounds}` : ''}`);
       // One page at a time, so that no other page competes for the rasteriser.
       const page = await browser.newPage({ viewport: { width: opt.width, height: opt.height }, deviceScaleFactor: 1 });
       page.setDefaultTimeout(timeoutMs);
@@ -265,6 +276,7 @@ async function main() {
         const bad = checkPicture(shot);
         if (bad) throw new Error(bad);
         if (errors.console.length) throw new Error(`console error: ${errors.console[0]}`);
+        (rounds[round] ??= {})[name] = r.ms_per_frame_median;
         results[name] = { ...r, screenshot: shot, wall_s: (Date.now() - t0) / 1000 };
         if (name === 'viewer') results[name].url_query = `bench=${opt.frames}&${opt.viewerQuery}`;
         if (name === 'viewer_sun') results[name].url_query = `bench=${opt.frames}&sunstep=${SUNSTEP}&${opt.viewerQuery}`;
@@ -281,10 +293,18 @@ async function main() {
     for (const s of servers) s.stop();
   }
 
-  const ms = (n) => results[n]?.ms_per_frame_median;
-  const ratio = (a, b) => (ms(a) && ms(b) ? ms(a) / ms(b) : null);
+  const median = (v) => {
+    const s = v.filter((x) => x > 0).sort((a, b) => a - b);
+    if (!s.length) return null;
+    const mid = s.length >> 1;
+    return s.length % 2 ? s[mid] : 0.5 * (s[mid - 1] + s[mid]);
+  };
+  // Over the rounds: a page's medians, and the rounds' own ratios (each of pages measured in turn).
+  const ms = (n) => median(rounds.map((r) => r[n]));
+  const ratio = (a, b) => median(rounds.map((r) => (r[a] && r[b] ? r[a] / r[b] : null)));
+  for (const name of Object.keys(results)) results[name].rounds_ms = rounds.map((r) => r[name] ?? null);
   const report = {
-    width: opt.width, height: opt.height, frames: opt.frames, warmup: opt.warmup,
+    width: opt.width, height: opt.height, frames: opt.frames, warmup: opt.warmup, rounds: opt.rounds,
     // The viewer's warm-up count is its own (a constant in viewer.js), not --warmup.
     ms_per_frame_median: {
       viewer: ms('viewer') ?? null, viewer_sun: ms('viewer_sun') ?? null, sky: ms('sky') ?? null, takram: ms('takram') ?? null,
@@ -302,7 +322,8 @@ async function main() {
 
   const fmt = (v) => (v == null ? '—' : `${v.toFixed(2)} ms`);
   const verdict = (r, max) => (r == null ? '' : r <= max ? `  (goal ≤ ${max.toFixed(1)}×: met)` : `  (goal ≤ ${max.toFixed(1)}×: not met)`);
-  console.log(`ms per frame, median, ${opt.width}×${opt.height}, ${opt.frames} frames:`);
+  const over = opt.rounds > 1 ? `, medians of ${opt.rounds} rounds` : '';
+  console.log(`ms per frame, median, ${opt.width}×${opt.height}, ${opt.frames} frames${over}:`);
   console.log(`  viewer  ${fmt(ms('viewer'))}${results.viewer ? `  [${results.viewer.adapter}; ${results.viewer.renderer}]` : ''}`);
   console.log(`  viewer, sun moving  ${fmt(ms('viewer_sun'))}`);
   console.log(`  sky     ${fmt(ms('sky'))}${results.sky ? `  [${results.sky.adapter}]` : ''}`);
@@ -311,6 +332,10 @@ async function main() {
   if (rs.viewer_over_sky != null) console.log(`viewer/Sky    = ${rs.viewer_over_sky.toFixed(3)}×${verdict(rs.viewer_over_sky, 1.0)}`);
   if (rs.viewer_over_takram != null) console.log(`viewer/takram = ${rs.viewer_over_takram.toFixed(3)}×${verdict(rs.viewer_over_takram, 0.5)}`);
   if (rs.viewer_sun_over_sky != null) console.log(`viewer, sun moving/Sky = ${rs.viewer_sun_over_sky.toFixed(3)}×${verdict(rs.viewer_sun_over_sky, 1.5)}`);
+  if (opt.rounds > 1) {
+    const x = (r, a, b) => (r[a] && r[b] ? `${(r[a] / r[b]).toFixed(3)}×` : '—');
+    rounds.forEach((r, i) => console.log(`  round ${i + 1}: viewer/Sky ${x(r, 'viewer', 'sky')}, viewer/takram ${x(r, 'viewer', 'takram')}, sun moving/Sky ${x(r, 'viewer_sun', 'sky')}`));
+  }
 
   if (opt.out) {
     mkdirSync(path.dirname(path.resolve(opt.out)), { recursive: true });
