@@ -48,14 +48,13 @@ impl Gpu {
             ..Default::default()
         }))
         .map_err(|_| Error::Output(NO_ADAPTER.into()))?;
-        let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY)
-            && !excluded.contains(wgpu::Features::TIMESTAMP_QUERY);
-        let mut required_features = if timestamps { wgpu::Features::TIMESTAMP_QUERY } else { wgpu::Features::empty() };
-        // The stars add up in f32 where the device blends it (`bindings::star_radiance_format`).
-        required_features |= adapter.features() & wgpu::Features::FLOAT32_BLENDABLE;
-        // The sky-view table in f32 where the device filters it (`bindings::sky_view_lut_format`).
-        required_features |= adapter.features() & wgpu::Features::FLOAT32_FILTERABLE;
-        required_features &= !excluded;
+        // Each where the adapter has it: timestamps for the benchmark; the stars add up in f32
+        // where the device blends it (`bindings::star_radiance_format`); the sky-view table in
+        // f32 where the device filters it (`bindings::sky_view_lut_format`).
+        let wanted =
+            wgpu::Features::TIMESTAMP_QUERY | wgpu::Features::FLOAT32_BLENDABLE | wgpu::Features::FLOAT32_FILTERABLE;
+        let required_features = adapter.features() & wanted & !excluded;
+        let timestamps = required_features.contains(wgpu::Features::TIMESTAMP_QUERY);
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("skyscatter"),
             required_features,

@@ -66,12 +66,7 @@ pub fn lut_path_applies(scene: &Scene, lights: &[LightSource], camera: DVec3) ->
 
 /// The sky-view table's width in texels for a frame: the full-azimuth width where the frame's
 /// table covers φ ∈ (−π, π] (`SkyViewFrame::light_side.w`).
-fn sky_view_width(frame: &Frame) -> u32 {
-    table_width(&frame.uniforms)
-}
-
-/// The sky-view table's width in a frame of `uniforms`: full azimuth with several lights.
-fn table_width(uniforms: &SceneUniforms) -> u32 {
+fn sky_view_width(uniforms: &SceneUniforms) -> u32 {
     let azimuth = if uniforms.sky_view.light_side[3] != 0.0 { SkyViewAzimuth::Full } else { SkyViewAzimuth::Half };
     azimuth.width(SKY_VIEW_LUT_WIDTH) as u32
 }
@@ -699,7 +694,7 @@ impl SkyRenderer {
         match pass {
             Pass::SkyViewLut => {
                 let split = frame.uniforms.sky_view_exact_from_column;
-                let rest = sky_view_width(frame) - split;
+                let rest = sky_view_width(&frame.uniforms) - split;
                 [(shape.sunlit(), split), (shape, rest)]
                     .into_iter()
                     .filter(|&(_, columns)| columns > 0)
@@ -820,7 +815,7 @@ impl SkyRenderer {
         let sunlight =
             if path == Path::Lut && self.specialise { Sunlight::of(scene, lights, rig.position) } else { None };
         uniforms.sky_view_exact_from_column =
-            sunlight.map_or(0, |s| s.sky_view_exact_from_column(table_width(&uniforms)));
+            sunlight.map_or(0, |s| s.sky_view_exact_from_column(sky_view_width(&uniforms)));
         let mut shape = SceneShape::of(scene, lights.len(), rig.model);
         // The caller's position, not the lifted one: the stars are traced on the host in f64,
         // where the core's own surface rule holds, so they are the CPU renderer's stars.
@@ -1125,7 +1120,9 @@ impl SkyRenderer {
             Pass::FinishScatteringOrdersEven | Pass::FinishScatteringOrdersOdd => {
                 (1, MULTIPLE_SCATTERING_LUT_HEIGHT as u32, bodies)
             }
-            Pass::SkyViewLut => (sky_view_width(frame).div_ceil(g), (SKY_VIEW_LUT_HEIGHT as u32).div_ceil(g), 1),
+            Pass::SkyViewLut => {
+                (sky_view_width(&frame.uniforms).div_ceil(g), (SKY_VIEW_LUT_HEIGHT as u32).div_ceil(g), 1)
+            }
             Pass::SkyViewEncode => (1, 1, 1),
             Pass::AerialPerspectiveLut => (AERIAL_PERSPECTIVE_SIZE.div_ceil(g), AERIAL_PERSPECTIVE_SIZE.div_ceil(g), 1),
             Pass::RenderSkyView | Pass::RenderMarch => (w.div_ceil(g), h.div_ceil(g), 1),

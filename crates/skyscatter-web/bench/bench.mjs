@@ -299,9 +299,10 @@ async function main() {
     const mid = s.length >> 1;
     return s.length % 2 ? s[mid] : 0.5 * (s[mid - 1] + s[mid]);
   };
-  // Over the rounds: a page's medians, and the rounds' own ratios (each of pages measured in turn).
+  // Over the rounds: a page's medians, and the rounds' own ratios (each from pages measured in turn).
+  const roundRatio = (r, a, b) => (r[a] && r[b] ? r[a] / r[b] : null);
   const ms = (n) => median(rounds.map((r) => r[n]));
-  const ratio = (a, b) => median(rounds.map((r) => (r[a] && r[b] ? r[a] / r[b] : null)));
+  const ratio = (a, b) => median(rounds.map((r) => roundRatio(r, a, b)));
   for (const name of Object.keys(results)) results[name].rounds_ms = rounds.map((r) => r[name] ?? null);
   const report = {
     width: opt.width, height: opt.height, frames: opt.frames, warmup: opt.warmup, rounds: opt.rounds,
@@ -333,7 +334,7 @@ async function main() {
   if (rs.viewer_over_takram != null) console.log(`viewer/takram = ${rs.viewer_over_takram.toFixed(3)}×${verdict(rs.viewer_over_takram, 0.5)}`);
   if (rs.viewer_sun_over_sky != null) console.log(`viewer, sun moving/Sky = ${rs.viewer_sun_over_sky.toFixed(3)}×${verdict(rs.viewer_sun_over_sky, 1.5)}`);
   if (opt.rounds > 1) {
-    const x = (r, a, b) => (r[a] && r[b] ? `${(r[a] / r[b]).toFixed(3)}×` : '—');
+    const x = (r, a, b) => (roundRatio(r, a, b) == null ? '—' : `${roundRatio(r, a, b).toFixed(3)}×`);
     rounds.forEach((r, i) => console.log(`  round ${i + 1}: viewer/Sky ${x(r, 'viewer', 'sky')}, viewer/takram ${x(r, 'viewer', 'takram')}, sun moving/Sky ${x(r, 'viewer_sun', 'sky')}`));
   }
 

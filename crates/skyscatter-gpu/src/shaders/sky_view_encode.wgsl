@@ -1,11 +1,11 @@
 // Pass: the sky-view table (f32 radiance, `sky_view_lut.wgsl`) into its filterable texture: f32
 // where the device filters it, else half floats (`bindings::sky_view_lut_format`; the scaling
-// below is exact in f32, so one pass serves both). Half floats hold 6·10⁻⁵ … 6·10⁴ at full precision, the sky 10⁻⁸ … 10 W m⁻² sr⁻¹ nm⁻¹
-// (a moonlit night to a sunlit aureole; twilight spans the decades between in one frame): the
-// table is stored times 2^−e, e the one exponent that puts its brightest channel in
-// (2^(P−1), 2^P], P = SKY_VIEW_PEAK_EXPONENT, with e in alpha. A texel 2^26 below the peak
-// still keeps every bit; `sample_sky_view` multiplies by 2^e. One workgroup: the table's
-// 41,472 texels are a few hundred loads per invocation.
+// below is exact in f32, so one pass serves both). Half floats hold 6·10⁻⁵ … 6·10⁴ at full
+// precision, the sky 10⁻⁸ … 10 W m⁻² sr⁻¹ nm⁻¹ (a moonlit night to a sunlit aureole; twilight
+// spans the decades between in one frame): the table is stored times 2^−e, e the one exponent
+// that puts its brightest channel in (2^(P−1), 2^P], P = SKY_VIEW_PEAK_EXPONENT, with e in
+// alpha. A texel 2^26 below the peak still keeps every bit; `sample_sky_view` multiplies by 2^e.
+// One workgroup: the table's 41,472 texels are a few hundred loads per invocation.
 
 /// log2 of the stored peak: 2¹² leaves a factor 16 below half floats' largest value.
 const SKY_VIEW_PEAK_EXPONENT: f32 = 12.0;
