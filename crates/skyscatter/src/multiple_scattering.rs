@@ -692,70 +692,102 @@ fn gather_order(
     use rayon::prelude::*;
     let (rb, rt) = (atmosphere.bottom_radius, atmosphere.top_radius);
     let (w, h) = (MULTIPLE_SCATTERING_LUT_WIDTH, MULTIPLE_SCATTERING_LUT_HEIGHT);
-    let moments: Vec<Moments> = (0..w * h)
-        .into_par_iter()
-        .map(|k| {
-            let (u, v) = (((k % w) as f64 + 0.5) / w as f64, ((k / w) as f64 + 0.5) / h as f64);
-            let (r, mu_s) = r_mu_s_from_multiple_scattering_uv(rb, rt, u, v);
-            let x = Position::new(0.0, 0.0, inside_shell(r, rb, rt));
-            let omega_s = Direction::new((1.0 - mu_s * mu_s).max(0.0).sqrt(), 0.0, mu_s);
-            // The sun lies in the xz plane, so the field is mirror-symmetric in φ ↦ −φ: integrate
-            // φ over [0, π] and double each weight.
-            let d_omega = 4.0 * PI / (n_mu * 2 * n_phi) as f64 * 2.0;
-            // The point is on the z axis and the sun in the xz plane, +x toward its azimuth.
-            let mut m = Moments::default();
-            for i in 0..n_mu {
-                let mu = 1.0 - 2.0 * (i as f64 + 0.5) / n_mu as f64;
-                let sin_theta = (1.0 - mu * mu).sqrt();
-                for j in 0..n_phi {
-                    let phi = PI * (j as f64 + 0.5) / n_phi as f64;
-                    let omega = Direction::new(sin_theta * phi.cos(), sin_theta * phi.sin(), mu);
-                    let (l, reflected) = order_radiance(atmosphere, tables, albedo, x, omega, omega_s, source, ground);
-                    m.mean += l * (P_U * d_omega);
-                    m.dipole[0] += reflected * (3.0 * P_U * mu * d_omega);
-                    m.dipole[1] += reflected * (3.0 * P_U * omega.x * d_omega);
-                    let q = l * (15.0 / (8.0 * PI) * d_omega);
-                    m.quadrupole[0] += q * (mu * mu - 1.0 / 3.0);
-                    m.quadrupole[1] += q * (omega.x * omega.x - 1.0 / 3.0);
-                    m.quadrupole[2] += q * (omega.x * mu);
-                }
-            }
-            m
+    // The point is on the z axis and the sun in the xz plane, +x toward its azimuth, so the
+    // field is mirror-symmetric in φ ↦ −φ: integrate φ over [0, π] and double each weight.
+    let d_omega = 4.0 * PI / (n_mu * 2 * n_phi) as f64 * 2.0;
+    let directions: Vec<Direction> = (0..n_mu * n_phi)
+        .map(|d| {
+            let (i, j) = (d / n_phi, d % n_phi);
+            let mu = 1.0 - 2.0 * (i as f64 + 0.5) / n_mu as f64;
+            let sin_theta = (1.0 - mu * mu).sqrt();
+            let phi = PI * (j as f64 + 0.5) / n_phi as f64;
+            Direction::new(sin_theta * phi.cos(), sin_theta * phi.sin(), mu)
         })
         .collect();
-    OrderTable::from_moments(w, h, &moments)
+    // A row is one radius: its points and so its rays are the same in every column (μ_s moves
+    // only the sun), and an order's rays, whose source takes no phase value, are marched once
+    // per row. The first order's phase values depend on ν, so its rays are each a column's.
+    let rows: Vec<Vec<Moments>> = (0..h)
+        .into_par_iter()
+        .map(|row| {
+            let v = (row as f64 + 0.5) / h as f64;
+            let r = r_mu_s_from_multiple_scattering_uv(rb, rt, 0.5, v).0;
+            let x = Position::new(0.0, 0.0, inside_shell(r, rb, rt));
+            let shared: Option<Vec<PlanetRay>> = match source {
+                OrderSource::Order(_) => {
+                    let unit = vec![Spectrum::ONE; atmosphere.constituents.len()];
+                    Some(directions.iter().map(|&omega| PlanetRay::trace(atmosphere, x, omega, &unit)).collect())
+                }
+                OrderSource::Sun(_) => None,
+            };
+            (0..w)
+                .map(|column| {
+                    let u = (column as f64 + 0.5) / w as f64;
+                    let mu_s = r_mu_s_from_multiple_scattering_uv(rb, rt, u, v).1;
+                    let omega_s = Direction::new((1.0 - mu_s * mu_s).max(0.0).sqrt(), 0.0, mu_s);
+                    let mut m = Moments::default();
+                    for (d, &omega) in directions.iter().enumerate() {
+                        let (l, reflected) = match &shared {
+                            Some(rays) => order_radiance(tables, albedo, &rays[d], omega_s, source, ground),
+                            None => {
+                                let ray = PlanetRay::trace(
+                                    atmosphere,
+                                    x,
+                                    omega,
+                                    &order_phase(atmosphere, source, omega, omega_s),
+                                );
+                                order_radiance(tables, albedo, &ray, omega_s, source, ground)
+                            }
+                        };
+                        let mu = omega.z;
+                        m.mean += l * (P_U * d_omega);
+                        m.dipole[0] += reflected * (3.0 * P_U * mu * d_omega);
+                        m.dipole[1] += reflected * (3.0 * P_U * omega.x * d_omega);
+                        let q = l * (15.0 / (8.0 * PI) * d_omega);
+                        m.quadrupole[0] += q * (mu * mu - 1.0 / 3.0);
+                        m.quadrupole[1] += q * (omega.x * omega.x - 1.0 / 3.0);
+                        m.quadrupole[2] += q * (omega.x * mu);
+                    }
+                    m
+                })
+                .collect()
+        })
+        .collect();
+    OrderTable::from_moments(w, h, &rows.concat())
 }
 
-/// L_n(x, ω): the order's source marched along ω, and the ground it reaches lit by E_{n−1};
-/// (the whole, the part the ground reflected).
-#[allow(clippy::too_many_arguments)]
+/// The phase values an order's ray along ω marches with (`PlanetRay::trace`): the first order's
+/// each constituent's phase at ν = ω·ω_s, clipped at its forward peak; a later order's none
+/// (its source is per unit σ_s, `OrderTable::source`, so `sample`'s σ_s p is unused: ones).
+fn order_phase(atmosphere: &Atmosphere, source: OrderSource, omega: Direction, omega_s: Direction) -> Vec<Spectrum> {
+    match source {
+        OrderSource::Sun(clip) => {
+            let nu = omega.dot(omega_s);
+            let phase = atmosphere.phase_values(nu);
+            phase.into_iter().zip(clip).map(|(p, c)| clip_forward_peak(p, *c, nu)).collect()
+        }
+        OrderSource::Order(_) => vec![Spectrum::ONE; atmosphere.constituents.len()],
+    }
+}
+
+/// L_n(x, ω) along `ray` (traced with `order_phase`): the order's source gathered along it, and
+/// the ground it reaches lit by E_{n−1}; (the whole, the part the ground reflected).
 fn order_radiance(
-    atmosphere: &Atmosphere,
     tables: &AtmosphereTables,
     albedo: Spectrum,
-    x: Position,
-    omega: Direction,
+    ray: &PlanetRay,
     omega_s: Direction,
     source: OrderSource,
     ground: GroundLight,
 ) -> (Spectrum, Spectrum) {
-    let (ray_source, phase) = match source {
-        OrderSource::Sun(clip) => {
-            let nu = omega.dot(omega_s);
-            let phase = atmosphere.phase_values(nu);
-            (RaySource::Sun, phase.into_iter().zip(clip).map(|(p, c)| clip_forward_peak(p, *c, nu)).collect())
-        }
-        // The order's source is per unit σ_s (`OrderTable::source`): `sample`'s σ_s p is unused.
-        OrderSource::Order(order) => (RaySource::Order(order), vec![Spectrum::ONE; atmosphere.constituents.len()]),
-    };
-    let (l, throughput, hit) = march_planet_ray(atmosphere, tables, x, omega, omega_s, &phase, ray_source);
-    let Some(g) = hit else { return (l, Spectrum::ZERO) };
+    let l = ray.radiance(tables, omega_s, source);
+    let Some(g) = ray.ground else { return (l, Spectrum::ZERO) };
     let mu_g = g.dot(omega_s) / g.length();
     let e = match ground {
         GroundLight::Direct => tables.ground_peak_irradiance(mu_g),
         GroundLight::Table(e) => sample_mu_s_log_table(e, mu_g),
     };
-    let reflected = throughput * e * albedo / PI;
+    let reflected = ray.throughput * e * albedo / PI;
     (l + reflected, reflected)
 }
 
@@ -771,7 +803,8 @@ fn ground_order(atmosphere: &Atmosphere, tables: &AtmosphereTables, source: Orde
             let mu_s = ground_irradiance_mu_s(k);
             let omega_s = Direction::new((1.0 - mu_s * mu_s).max(0.0).sqrt(), 0.0, mu_s);
             hemisphere_irradiance(|omega| {
-                order_radiance(atmosphere, tables, Spectrum::ZERO, x, omega, omega_s, source, GroundLight::Direct).0
+                let ray = PlanetRay::trace(atmosphere, x, omega, &order_phase(atmosphere, source, omega, omega_s));
+                order_radiance(tables, Spectrum::ZERO, &ray, omega_s, source, GroundLight::Direct).0
             })
         })
         .collect()
@@ -884,54 +917,75 @@ pub fn integrate_step(source: Spectrum, sigma_t: Spectrum, step_transmittance: S
     )
 }
 
-/// What a planet ray gathers along its way.
-#[derive(Clone, Copy)]
-enum RaySource<'a> {
-    /// Sunlight scattered once out of the beam (with its forward peaks' light,
-    /// `peak_transmittance_to_top`), with the phase values given to the march.
-    Sun,
-    /// An order's light around each point, scattered toward the ray's origin.
-    Order(&'a OrderTable),
+/// One ray of an order's integrals in the planet-only model, from x along ω to the top or the
+/// ground, marched once: each step's point and medium, and the transmittance to it. What the
+/// ray gathers depends on the sun (`radiance`); its steps do not, so the rays of one point
+/// serve every sun (`gather_order`'s rows).
+struct PlanetRay {
+    rb: Length,
+    rt: Length,
+    omega: Direction,
+    steps: Vec<PlanetRayStep>,
+    /// T from x to the ray's end.
+    throughput: Spectrum,
+    /// Where the ray meets the ground, if it does.
+    ground: Option<Position>,
 }
 
-/// One ray of an order's integrals in the planet-only model (the sun along `omega_s`): march
-/// `source` along ω from x to the top or the ground, and return (the radiance gathered, T to the
-/// end, the ground point or None). `phase` holds each constituent's phase value for `Sun`.
-fn march_planet_ray(
-    atmosphere: &Atmosphere,
-    tables: &AtmosphereTables,
-    x: Position,
-    omega: Direction,
-    omega_s: Direction,
-    phase: &[Spectrum],
-    source: RaySource,
-) -> (Spectrum, Spectrum, Option<Position>) {
-    let (rb, rt) = (atmosphere.bottom_radius, atmosphere.top_radius);
-    let r = x.length();
-    let mu = x.dot(omega) / r;
-    let hits_ground = ray_intersects_ground(rb, r, mu);
-    let t_max = if hits_ground {
-        crate::lut::distance_to_bottom_atmosphere_boundary(rb, r, mu)
-    } else {
-        crate::lut::distance_to_top_atmosphere_boundary(rt, r, mu)
-    };
-    let mut radiance = Spectrum::ZERO;
-    let mut throughput = Spectrum::ONE;
-    march_steps(x, omega, t_max, MS_MARCH_STEPS, |t, dt| {
-        let p = x + omega * t;
-        let r_p = p.length();
-        let medium = atmosphere.sample(r_p - rb, phase);
-        let mu_s = p.dot(omega_s) / r_p;
-        let source = match source {
-            RaySource::Sun => medium.sigma_s_phase * tables.peak_transmittance_to_top(r_p, mu_s),
-            // Toward x the light travels along −ω: a viewer at x looks along ω.
-            RaySource::Order(order) => order.source(rb, rt, p, omega, omega_s, &medium),
+/// One step of a `PlanetRay`.
+struct PlanetRayStep {
+    p: Position,
+    r: Length,
+    dt: Length,
+    medium: MediumSample,
+    /// e^(−σ_t Δ) over the step.
+    step_transmittance: Spectrum,
+    /// T from x to the step's start.
+    throughput: Spectrum,
+}
+
+impl PlanetRay {
+    /// March `MS_MARCH_STEPS` steps; `phase` holds each constituent's phase value for the
+    /// medium's σ_s p (`order_phase`).
+    fn trace(atmosphere: &Atmosphere, x: Position, omega: Direction, phase: &[Spectrum]) -> Self {
+        let (rb, rt) = (atmosphere.bottom_radius, atmosphere.top_radius);
+        let r = x.length();
+        let mu = x.dot(omega) / r;
+        let hits_ground = ray_intersects_ground(rb, r, mu);
+        let t_max = if hits_ground {
+            crate::lut::distance_to_bottom_atmosphere_boundary(rb, r, mu)
+        } else {
+            crate::lut::distance_to_top_atmosphere_boundary(rt, r, mu)
         };
-        let step = beer_lambert(medium.sigma_t * dt);
-        radiance += throughput * integrate_step(source, medium.sigma_t, step, dt);
-        throughput *= step;
-    });
-    (radiance, throughput, hits_ground.then(|| x + omega * t_max))
+        let mut steps = Vec::with_capacity(MS_MARCH_STEPS);
+        let mut throughput = Spectrum::ONE;
+        march_steps(x, omega, t_max, MS_MARCH_STEPS, |t, dt| {
+            let p = x + omega * t;
+            let r_p = p.length();
+            let medium = atmosphere.sample(r_p - rb, phase);
+            let step_transmittance = beer_lambert(medium.sigma_t * dt);
+            steps.push(PlanetRayStep { p, r: r_p, dt, medium, step_transmittance, throughput });
+            throughput *= step_transmittance;
+        });
+        Self { rb, rt, omega, steps, throughput, ground: hits_ground.then(|| x + omega * t_max) }
+    }
+
+    /// The radiance the ray gathers from `source` under a sun along `omega_s`.
+    fn radiance(&self, tables: &AtmosphereTables, omega_s: Direction, source: OrderSource) -> Spectrum {
+        let mut radiance = Spectrum::ZERO;
+        for s in &self.steps {
+            let mu_s = s.p.dot(omega_s) / s.r;
+            let gathered = match source {
+                // Sunlight scattered once out of the beam, with its forward peaks' light
+                // (`peak_transmittance_to_top`): the phase values are in the medium.
+                OrderSource::Sun(_) => s.medium.sigma_s_phase * tables.peak_transmittance_to_top(s.r, mu_s),
+                // Toward x the light travels along −ω: a viewer at x looks along ω.
+                OrderSource::Order(order) => order.source(self.rb, self.rt, s.p, self.omega, omega_s, &s.medium),
+            };
+            radiance += s.throughput * integrate_step(gathered, s.medium.sigma_t, s.step_transmittance, s.dt);
+        }
+        radiance
+    }
 }
 
 #[cfg(test)]
