@@ -166,7 +166,7 @@ impl Airglow {
     /// Check the layer and its lines; `field` names it in errors.
     pub fn validate(&self, field: &str) -> Result<(), Error> {
         let finite = [self.bottom_m, self.peak_m, self.top_m].iter().all(|h| h.is_finite());
-        if !finite || !(0.0 <= self.bottom_m && self.bottom_m < self.peak_m && self.peak_m < self.top_m) {
+        if !(finite && 0.0 <= self.bottom_m && self.bottom_m < self.peak_m && self.peak_m < self.top_m) {
             return Err(Error::invalid(
                 format!("{field}.bottom_m, peak_m, top_m"),
                 format!("{}, {}, {}", self.bottom_m, self.peak_m, self.top_m),

@@ -127,8 +127,7 @@ impl Constituent {
     /// The factor that takes this constituent to optical depth `tau`, or `None` where no factor
     /// can: `tau` out of range, a shell or profile that is not valid, or no extinction at 550 nm.
     fn optical_depth_scale(&self, tau: Number, thickness: Length, channels_nm: [f64; 3]) -> Option<Number> {
-        if !(0.0..=MAX_OPTICAL_DEPTH).contains(&tau)
-            || !(thickness > 0.0 && thickness.is_finite())
+        if !((0.0..=MAX_OPTICAL_DEPTH).contains(&tau) && thickness > 0.0 && thickness.is_finite())
             || self.density.validate("").is_err()
         {
             return None;
