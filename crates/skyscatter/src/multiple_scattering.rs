@@ -797,35 +797,57 @@ fn ground_order(atmosphere: &Atmosphere, tables: &AtmosphereTables, source: Orde
     use rayon::prelude::*;
     let (rb, rt) = (atmosphere.bottom_radius, atmosphere.top_radius);
     let x = Position::new(0.0, 0.0, inside_shell(rb, rb, rt));
+    let directions = hemisphere_directions();
+    // A later order's rays take no phase value: the same rays serve every sun (as a row of
+    // `gather_order`'s).
+    let shared: Option<Vec<PlanetRay>> = match source {
+        OrderSource::Order(_) => {
+            let unit = vec![Spectrum::ONE; atmosphere.constituents.len()];
+            Some(directions.iter().map(|&(omega, _)| PlanetRay::trace(atmosphere, x, omega, &unit)).collect())
+        }
+        OrderSource::Sun(_) => None,
+    };
     (0..GROUND_IRRADIANCE_SIZE)
         .into_par_iter()
         .map(|k| {
             let mu_s = ground_irradiance_mu_s(k);
             let omega_s = Direction::new((1.0 - mu_s * mu_s).max(0.0).sqrt(), 0.0, mu_s);
-            hemisphere_irradiance(|omega| {
-                let ray = PlanetRay::trace(atmosphere, x, omega, &order_phase(atmosphere, source, omega, omega_s));
-                order_radiance(tables, Spectrum::ZERO, &ray, omega_s, source, GroundLight::Direct).0
-            })
+            let mut e = Spectrum::ZERO;
+            for (d, &(omega, weight)) in directions.iter().enumerate() {
+                let l = match &shared {
+                    Some(rays) => {
+                        order_radiance(tables, Spectrum::ZERO, &rays[d], omega_s, source, GroundLight::Direct)
+                    }
+                    None => {
+                        let ray =
+                            PlanetRay::trace(atmosphere, x, omega, &order_phase(atmosphere, source, omega, omega_s));
+                        order_radiance(tables, Spectrum::ZERO, &ray, omega_s, source, GroundLight::Direct)
+                    }
+                };
+                e += l.0 * weight;
+            }
+            e
         })
         .collect()
 }
 
-/// ∫_up L(ω) μ dω by the ground-irradiance quadrature: zenith bands uniform in μ over (0, 1]
-/// (dω = dμ dφ) × azimuths over the half-range [0, π], doubled by the solar-plane symmetry.
-fn hemisphere_irradiance(mut radiance: impl FnMut(Direction) -> Spectrum) -> Spectrum {
+/// The ground-irradiance quadrature of ∫_up L(ω) μ dω, as (ω, μ dω): zenith bands uniform in μ
+/// over (0, 1] (dω = dμ dφ) × azimuths over the half-range [0, π], doubled by the solar-plane
+/// symmetry.
+fn hemisphere_directions() -> Vec<(Direction, Number)> {
     let d_mu = 1.0 / GROUND_IRRADIANCE_MU_SAMPLES as f64;
     let d_phi = PI / GROUND_IRRADIANCE_PHI_SAMPLES as f64;
-    let mut e = Spectrum::ZERO;
+    let mut directions = Vec::with_capacity(GROUND_IRRADIANCE_MU_SAMPLES * GROUND_IRRADIANCE_PHI_SAMPLES);
     for i in 0..GROUND_IRRADIANCE_MU_SAMPLES {
         let mu = (i as f64 + 0.5) * d_mu;
         let sin_theta = (1.0 - mu * mu).sqrt();
         for j in 0..GROUND_IRRADIANCE_PHI_SAMPLES {
             let phi = (j as f64 + 0.5) * d_phi;
-            let omega = Direction::new(sin_theta * phi.cos(), sin_theta * phi.sin(), mu);
-            e += radiance(omega) * (mu * d_mu * d_phi * 2.0);
+            directions
+                .push((Direction::new(sin_theta * phi.cos(), sin_theta * phi.sin(), mu), mu * d_mu * d_phi * 2.0));
         }
     }
-    e
+    directions
 }
 
 /// The smallest value the logarithmic tables hold: their zero. 1e-30 is far below any radiance
