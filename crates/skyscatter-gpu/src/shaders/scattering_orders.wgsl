@@ -79,7 +79,9 @@ fn ground_order_irradiance(layer: u32, slot: u32, mu_s: Number) -> Spectrum {
     return select(exp(l), Spectrum(0.0), l <= Spectrum(log(LOG_TABLE_FLOOR)));
 }
 
-/// What `march_planet_ray` gathered: radiance, T to the end, and the ground point.
+/// What `march_planet_ray` gathered: radiance, T to the end, and the ground point (the CPU's
+/// `PlanetRay` keeps the steps as well, to gather a row's suns from one march; here one
+/// workgroup is one texel, one invocation one direction, and each ray is marched for its sun).
 struct PlanetRay {
     radiance: Spectrum,
     throughput: Spectrum,
@@ -87,7 +89,7 @@ struct PlanetRay {
     hits_ground: bool,
 }
 
-/// `march_planet_ray`: march a ray of the planet-only model from x (relative to the centre) with
+/// `PlanetRay::trace` and `PlanetRay::radiance` in one: march a ray of the planet-only model from x (relative to the centre) with
 /// the sun along ω_s, gathering the sunlight scattered once (`source` = SUN_SOURCE, phase
 /// values in `ray_phase_values[0]`) or the light of the order in slot `source`.
 fn march_planet_ray(layer: u32, x: Position, omega: Direction, omega_s: Direction, source: u32) -> PlanetRay {
@@ -247,7 +249,7 @@ fn ground_order(group: vec3<u32>, lid: u32, source: u32, target_slot: u32, first
         let x = Position(0.0, 0.0, inside_shell(rb, rb, scene.bodies[layer].atmosphere.top_radius));
         let mu_s = 2.0 * (f32(k) + 0.5) / f32(GROUND_IRRADIANCE_SIZE) - 1.0;
         let omega_s = Direction(sqrt(max((1.0 - mu_s) * (1.0 + mu_s), 0.0)), 0.0, mu_s);
-        // `hemisphere_irradiance`: uniform in μ over (0, 1], dω = dμ dφ, the azimuth half-range
+        // `hemisphere_directions`: uniform in μ over (0, 1], dω = dμ dφ, the azimuth half-range
         // [0, π] doubled by the solar-plane symmetry.
         let d_mu = 1.0 / f32(GROUND_IRRADIANCE_MU_SAMPLES);
         let d_phi = PI / f32(GROUND_IRRADIANCE_PHI_SAMPLES);
