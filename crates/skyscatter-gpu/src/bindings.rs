@@ -102,17 +102,25 @@ pub fn sky_view_lut_format(features: wgpu::Features) -> wgpu::TextureFormat {
 
 /// The texel formats a renderer's shaders and bind group layouts are made for: the picture's
 /// (and the aerial-perspective output's), given by the caller, and the sky-view table's, which
-/// the device decides (`sky_view_lut_format`).
+/// the device decides (`sky_view_lut_format`), as it decides whether the multiple-scattering
+/// table (`LUT_FORMAT`) is read through the sampler.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct TexelFormats {
     pub output: wgpu::TextureFormat,
     pub sky_view_lut: wgpu::TextureFormat,
+    /// The device filters `LUT_FORMAT` (`FLOAT32_FILTERABLE`): the multiple-scattering table is
+    /// bound filterable and sampled by the hardware (`multiple_scattering_moments.wgsl`).
+    pub filterable_lut: bool,
 }
 
 impl TexelFormats {
     /// Pictures in `output` on a device with `features`.
     pub fn new(output: wgpu::TextureFormat, features: wgpu::Features) -> Self {
-        Self { output, sky_view_lut: sky_view_lut_format(features) }
+        Self {
+            output,
+            sky_view_lut: sky_view_lut_format(features),
+            filterable_lut: features.contains(wgpu::Features::FLOAT32_FILTERABLE),
+        }
     }
 }
 
@@ -313,9 +321,12 @@ impl Resource {
         let buffer = |ty| BindingType::Buffer { ty, has_dynamic_offset: false, min_binding_size: None };
         let ty = match self {
             Resource::Scene | Resource::ToneMap | Resource::EnvironmentParams => buffer(BufferBindingType::Uniform),
-            Resource::TransmittanceLut | Resource::MultipleScatteringLut | Resource::RefractionLut => {
-                texture(TextureViewDimension::D2Array)
-            }
+            Resource::MultipleScatteringLut => BindingType::Texture {
+                sample_type: TextureSampleType::Float { filterable: formats.filterable_lut },
+                view_dimension: TextureViewDimension::D2Array,
+                multisampled: false,
+            },
+            Resource::TransmittanceLut | Resource::RefractionLut => texture(TextureViewDimension::D2Array),
             Resource::TransmittanceLutOut | Resource::MultipleScatteringLutOut => {
                 storage_texture(LUT_FORMAT, TextureViewDimension::D2Array)
             }

@@ -50,7 +50,13 @@ pub const MODULES: &[Module] = &[
     module!("solar_disc", [], []),
     module!("refraction", ["solar_disc"], [Scene, RefractionLut]),
     module!("transmittance_table", ["lut", "atmosphere"], [Scene, TransmittanceLut]),
-    module!("multiple_scattering_table", ["lut", "atmosphere"], [Scene, MultipleScatteringLut]),
+    // Its source is `multiple_scattering_moments.wgsl` or `_taps.wgsl`, by the device (`assemble`).
+    module!("multiple_scattering_moments", ["lut"], [MultipleScatteringLut, LinearSampler]),
+    module!(
+        "multiple_scattering_table",
+        ["lut", "atmosphere", "multiple_scattering_moments"],
+        [Scene, MultipleScatteringLut]
+    ),
     module!("ground_irradiance_table", [], [GroundIrradiance]),
     module!("multiple_scattering", ["transmittance", "transmittance_table", "multiple_scattering_table"], [Scene]),
     module!("bodies", ["transmittance", "transmittance_table", "refraction", "solar_disc"], [Scene]),
@@ -141,11 +147,24 @@ pub fn assemble(name: &str, outputs: &[Resource], formats: crate::bindings::Texe
         s.push_str(&r.wgsl_binding(formats));
     }
     for m in closure(name).into_iter().filter(|m| m.name != "types") {
-        s.push_str(&format!("\n// ---- {}.wgsl\n", m.name));
-        s.push_str(m.source);
+        // The table's parts read by the hardware where the device filters f32, else by hand.
+        let (file, source) = match m.name {
+            "multiple_scattering_moments" if !formats.filterable_lut => {
+                ("multiple_scattering_moments_taps", MULTIPLE_SCATTERING_MOMENTS_BY_TAPS)
+            }
+            _ => (m.name, m.source),
+        };
+        s.push_str(&format!("\n// ---- {file}.wgsl\n"));
+        s.push_str(source);
     }
     s
 }
+
+/// `multiple_scattering_moments` for a device whose Rgba32Float tables do not filter.
+const MULTIPLE_SCATTERING_MOMENTS_BY_TAPS: &str = include_str!("shaders/multiple_scattering_moments_taps.wgsl");
+
+/// The files that stand in for a module of `MODULES` on some devices (`assemble`).
+pub const MODULE_VARIANTS: &[&str] = &["multiple_scattering_moments_taps"];
 
 /// A compute pass: its module, entry point and the resources it writes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

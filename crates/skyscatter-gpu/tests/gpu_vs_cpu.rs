@@ -117,14 +117,15 @@ fn sunlit_specialisation_draws_the_general_picture() {
 }
 
 /// A device that cannot filter f32 reads the sky-view table in half floats
-/// (`bindings::sky_view_lut_format`): its pictures are the f32 table's to half floats'
-/// rounding. Each texel keeps an 11-bit significand after the table's scaling (2⁻¹¹ = 4.9·10⁻⁴
+/// (`bindings::sky_view_lut_format`) and the multiple-scattering table by hand, four loads and
+/// exact weights (`TexelFormats::filterable_lut`), where the other samples it by the hardware:
+/// its pictures are the f32 table's to half floats' rounding. Each texel keeps an 11-bit significand after the table's scaling (2⁻¹¹ = 4.9·10⁻⁴
 /// relative per channel; measured: 9.0·10⁻⁴ at worst in `earth` on lavapipe, the filter's weights
 /// rounding too); 2·10⁻³ per pixel admits that and nothing like a wrong scale (a factor
 /// 2 at least) or an unscaled night (all subnormal: 100 %). The moonlit night is 10⁻⁶ of the
 /// day, where unscaled half floats keep no digit.
 #[test]
-fn a_half_float_sky_view_table_draws_the_f32_picture() {
+fn a_device_that_filters_no_f32_draws_the_f32_picture() {
     let Some(h) = harness("half-float-sky-view") else { return };
     if !h.gpu.device.features().contains(wgpu::Features::FLOAT32_FILTERABLE) {
         eprintln!("{}: filters no f32, so every test draws with the half-float table", h.gpu.adapter_name());
@@ -138,6 +139,7 @@ fn a_half_float_sky_view_table_draws_the_f32_picture() {
         let half_picture = skyscatter_gpu::headless::render_image(&half, &mut renderer, &s).unwrap();
         assert_eq!(half_picture.path, Path::Lut, "{name}");
         let worst = largest_relative_difference(&half_picture, &f32_picture, name);
+        eprintln!("{name}: without f32 filtering {worst:.2e} from the picture with it (relative, largest)");
         assert!(worst <= 2e-3, "{name}: half-float table differs from f32 by {worst:e} (relative)");
     }
 }

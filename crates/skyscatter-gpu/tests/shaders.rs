@@ -4,15 +4,25 @@
 
 use skyscatter_gpu::bindings::{Resource, TexelFormats};
 use skyscatter_gpu::constants::*;
-use skyscatter_gpu::shaders::{assemble, Pass, MODULES};
+use skyscatter_gpu::shaders::{assemble, Pass, MODULES, MODULE_VARIANTS};
 use skyscatter_gpu::uniforms::host_layouts;
 
-/// Pictures and the sky-view table in f32 (a device that filters f32), and both in half floats
-/// (one that does not: `bindings::sky_view_lut_format`).
-const F32: TexelFormats =
-    TexelFormats { output: wgpu::TextureFormat::Rgba32Float, sky_view_lut: wgpu::TextureFormat::Rgba32Float };
-const BOTH_FORMATS: [TexelFormats; 2] =
-    [F32, TexelFormats { output: wgpu::TextureFormat::Rgba16Float, sky_view_lut: wgpu::TextureFormat::Rgba16Float }];
+/// Pictures and the sky-view table in f32 and the multiple-scattering table sampled by the
+/// hardware (a device that filters f32), and the first two in half floats with the table read by
+/// hand (one that does not: `bindings::sky_view_lut_format`, `TexelFormats::filterable_lut`).
+const F32: TexelFormats = TexelFormats {
+    output: wgpu::TextureFormat::Rgba32Float,
+    sky_view_lut: wgpu::TextureFormat::Rgba32Float,
+    filterable_lut: true,
+};
+const BOTH_FORMATS: [TexelFormats; 2] = [
+    F32,
+    TexelFormats {
+        output: wgpu::TextureFormat::Rgba16Float,
+        sky_view_lut: wgpu::TextureFormat::Rgba16Float,
+        filterable_lut: false,
+    },
+];
 
 fn parse_and_validate(name: &str, source: &str) -> (naga::Module, naga::valid::ModuleInfo) {
     let module =
@@ -28,7 +38,9 @@ fn every_wgsl_file_parses_and_validates() {
     // Library modules with what they need; passes through their `Pass` (they bind outputs).
     let pass_modules: Vec<&str> = Pass::ALL.iter().map(|p| p.module()).collect();
     for m in MODULES.iter().filter(|m| !pass_modules.contains(&m.name)) {
-        parse_and_validate(m.name, &assemble(m.name, &[], F32));
+        for format in BOTH_FORMATS {
+            parse_and_validate(m.name, &assemble(m.name, &[], format));
+        }
     }
     for pass in Pass::ALL {
         for format in BOTH_FORMATS {
@@ -49,7 +61,11 @@ fn every_shader_file_is_listed() {
     for entry in std::fs::read_dir(&dir).unwrap() {
         let path = entry.unwrap().path();
         let stem = path.file_stem().unwrap().to_str().unwrap().to_string();
-        assert!(MODULES.iter().any(|m| m.name == stem), "{} is not in shaders::MODULES", path.display());
+        assert!(
+            MODULES.iter().any(|m| m.name == stem) || MODULE_VARIANTS.contains(&stem.as_str()),
+            "{} is not in shaders::MODULES",
+            path.display()
+        );
     }
 }
 

@@ -12,30 +12,8 @@ fn multiple_scattering_source(tables: u32, rel: Position, view: Direction, omega
     let a = &scene.bodies[tables].atmosphere;
     let r = length(rel);
     let uv = multiple_scattering_uv_from_r_mu_s(a.bottom_radius, a.top_radius, r, dot(rel, omega_s) / r);
-    let h = MULTIPLE_SCATTERING_LUT_HEIGHT;
-    // The parts share a layout: one footprint, offset by a part's height, reads them all (as
-    // the CPU's `Table2::footprint`), each part's rows its own. Unrolled with literal indices,
-    // so that the moments stay in registers.
-    const_assert ORDER_MOMENTS == 6u;
-    let t = bilinear_taps(uv, vec2<u32>(MULTIPLE_SCATTERING_LUT_WIDTH, h), 0u, h - 1u);
-    var m: array<Spectrum, ORDER_MOMENTS>;
-    m[0] = stacked_table_tap(multiple_scattering_lut, tables, t, 0u);
-    m[1] = stacked_table_tap(multiple_scattering_lut, tables, t, h);
-    m[2] = stacked_table_tap(multiple_scattering_lut, tables, t, 2u * h);
-    m[3] = stacked_table_tap(multiple_scattering_lut, tables, t, 3u * h);
-    m[4] = stacked_table_tap(multiple_scattering_lut, tables, t, 4u * h);
-    m[5] = stacked_table_tap(multiple_scattering_lut, tables, t, 5u * h);
+    let m = multiple_scattering_moments(tables, uv);
     return moments_source(m, view_cosines(rel, view, omega_s), medium);
-}
-
-/// The bilinear sample at footprint `t` of the part of a stacked table whose rows begin at
-/// `row0` (`Table2::at`).
-fn stacked_table_tap(table: texture_2d_array<f32>, layer: u32, t: BilinearTaps, row0: u32) -> Spectrum {
-    let a = textureLoad(table, vec2<u32>(t.lo.x, row0 + t.lo.y), layer, 0).xyz;
-    let b = textureLoad(table, vec2<u32>(t.hi.x, row0 + t.lo.y), layer, 0).xyz;
-    let c = textureLoad(table, vec2<u32>(t.lo.x, row0 + t.hi.y), layer, 0).xyz;
-    let d = textureLoad(table, vec2<u32>(t.hi.x, row0 + t.hi.y), layer, 0).xyz;
-    return bilinear_mix(a, b, c, d, t.f);
 }
 
 /// Σ_c σ_s,c (A + ḡ_c B⃗·v + λ₂,c vᵀQv) for a field given as `OrderTable` holds it (ln A, then
