@@ -666,22 +666,43 @@ impl SkyRenderer {
     }
 
     fn prepare_pipelines_for(&mut self, wanted: &[(Pass, SceneShape)]) {
+        let mut missing: Vec<(Pass, SceneShape)> = Vec::new();
         for &(pass, shape) in wanted {
             let key = (pass, Self::pipeline_shape(pass, shape));
-            if self.pipelines.contains_key(&key) {
-                continue;
+            if !self.pipelines.contains_key(&key) && !missing.contains(&key) {
+                missing.push(key);
             }
-            let constants = key.1.constants();
-            let pipeline = self.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        }
+        let compile = |&(pass, shape): &(Pass, SceneShape)| {
+            let constants = shape.constants();
+            self.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                 label: Some(pass.label()),
                 layout: Some(&self.pipeline_layouts[&pass]),
                 module: &self.modules[pass.module()],
                 entry_point: Some(pass.entry_point()),
                 compilation_options: wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() },
                 cache: None,
-            });
-            self.pipelines.insert(key, pipeline);
-        }
+            })
+        };
+        // A software driver compiles a pipeline on the thread that asks for it, and a renderer's
+        // first frame asks for a dozen (on lavapipe about half of a small first picture's time):
+        // natively they are compiled on every core. The web has one thread.
+        #[cfg(not(target_arch = "wasm32"))]
+        let compiled: Vec<wgpu::ComputePipeline> = {
+            let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).min(missing.len()).max(1);
+            let chunk = missing.len().div_ceil(threads).max(1);
+            std::thread::scope(|scope| {
+                let workers: Vec<_> = missing
+                    .chunks(chunk)
+                    .map(|keys| scope.spawn(|| keys.iter().map(compile).collect::<Vec<_>>()))
+                    .collect();
+                // A worker's panic (wgpu's, on an invalid pipeline) goes on as it was.
+                workers.into_iter().flat_map(|w| w.join().unwrap_or_else(|e| std::panic::resume_unwind(e))).collect()
+            })
+        };
+        #[cfg(target_arch = "wasm32")]
+        let compiled: Vec<wgpu::ComputePipeline> = missing.iter().map(compile).collect();
+        self.pipelines.extend(missing.into_iter().zip(compiled));
     }
 
     /// The pipelines that draw `pass` of `frame`, each with its workgroup counts: one, or for
