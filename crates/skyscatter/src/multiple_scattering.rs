@@ -705,21 +705,14 @@ fn gather_order(
         })
         .collect();
     // A row is one radius: its points and so its rays are the same in every column (μ_s moves
-    // only the sun), and an order's rays, whose source takes no phase value, are marched once
-    // per row. The first order's phase values depend on ν, so its rays are each a column's.
+    // only the sun), so a later order's rays are marched once per row (`PointRays`).
     let rows: Vec<Vec<Moments>> = (0..h)
         .into_par_iter()
         .map(|row| {
             let v = (row as f64 + 0.5) / h as f64;
             let r = r_mu_s_from_multiple_scattering_uv(rb, rt, 0.5, v).0;
             let x = Position::new(0.0, 0.0, inside_shell(r, rb, rt));
-            let shared: Option<Vec<PlanetRay>> = match source {
-                OrderSource::Order(_) => {
-                    let unit = vec![Spectrum::ONE; atmosphere.constituents.len()];
-                    Some(directions.iter().map(|&omega| PlanetRay::trace(atmosphere, x, omega, &unit)).collect())
-                }
-                OrderSource::Sun(_) => None,
-            };
+            let rays = PointRays::new(atmosphere, x, directions.iter().copied(), source);
             (0..w)
                 .map(|column| {
                     let u = (column as f64 + 0.5) / w as f64;
@@ -727,18 +720,7 @@ fn gather_order(
                     let omega_s = Direction::new((1.0 - mu_s * mu_s).max(0.0).sqrt(), 0.0, mu_s);
                     let mut m = Moments::default();
                     for (d, &omega) in directions.iter().enumerate() {
-                        let (l, reflected) = match &shared {
-                            Some(rays) => order_radiance(tables, albedo, &rays[d], omega_s, source, ground),
-                            None => {
-                                let ray = PlanetRay::trace(
-                                    atmosphere,
-                                    x,
-                                    omega,
-                                    &order_phase(atmosphere, source, omega, omega_s),
-                                );
-                                order_radiance(tables, albedo, &ray, omega_s, source, ground)
-                            }
-                        };
+                        let (l, reflected) = rays.order_radiance(tables, albedo, d, omega, omega_s, ground);
                         let mu = omega.z;
                         m.mean += l * (P_U * d_omega);
                         m.dipole[0] += reflected * (3.0 * P_U * mu * d_omega);
@@ -756,21 +738,68 @@ fn gather_order(
     OrderTable::from_moments(w, h, &rows.concat())
 }
 
-/// The phase values an order's ray along ω marches with (`PlanetRay::trace`): the first order's
-/// each constituent's phase at ν = ω·ω_s, clipped at its forward peak; a later order's none
-/// (its source is per unit σ_s, `OrderTable::source`, so `sample`'s σ_s p is unused: ones).
-fn order_phase(atmosphere: &Atmosphere, source: OrderSource, omega: Direction, omega_s: Direction) -> Vec<Spectrum> {
-    match source {
-        OrderSource::Sun(clip) => {
-            let nu = omega.dot(omega_s);
-            let phase = atmosphere.phase_values(nu);
-            phase.into_iter().zip(clip).map(|(p, c)| clip_forward_peak(p, *c, nu)).collect()
+/// The rays of an order's gather from one point x, one per direction of its quadrature. A later
+/// order's source is per unit σ_s (`OrderTable::source`), so its rays take no phase value (ones:
+/// `sample`'s σ_s p is unused) and serve every sun: they are marched once. The first order's
+/// phase values depend on ν = ω·ω_s, so its rays are marched for each sun.
+struct PointRays<'a> {
+    source: OrderSource<'a>,
+    rays: Rays<'a>,
+}
+
+enum Rays<'a> {
+    /// A later order's, by direction.
+    Shared(Vec<PlanetRay>),
+    /// The first order's, marched when asked for.
+    PerSun { atmosphere: &'a Atmosphere, x: Position, clip: &'a [Spectrum] },
+}
+
+impl<'a> PointRays<'a> {
+    fn new(
+        atmosphere: &'a Atmosphere,
+        x: Position,
+        directions: impl Iterator<Item = Direction>,
+        source: OrderSource<'a>,
+    ) -> Self {
+        let rays = match source {
+            OrderSource::Order(_) => {
+                let unit = vec![Spectrum::ONE; atmosphere.constituents.len()];
+                Rays::Shared(directions.map(|omega| PlanetRay::trace(atmosphere, x, omega, &unit)).collect())
+            }
+            OrderSource::Sun(clip) => Rays::PerSun { atmosphere, x, clip },
+        };
+        Self { source, rays }
+    }
+
+    /// `order_radiance` along direction `d` (ω) of the quadrature, the sun along ω_s.
+    fn order_radiance(
+        &self,
+        tables: &AtmosphereTables,
+        albedo: Spectrum,
+        d: usize,
+        omega: Direction,
+        omega_s: Direction,
+        ground: GroundLight,
+    ) -> (Spectrum, Spectrum) {
+        match &self.rays {
+            Rays::Shared(rays) => order_radiance(tables, albedo, &rays[d], omega_s, self.source, ground),
+            Rays::PerSun { atmosphere, x, clip } => {
+                // Each constituent's phase at ν, clipped at its forward peak.
+                let nu = omega.dot(omega_s);
+                let phase: Vec<Spectrum> = atmosphere
+                    .phase_values(nu)
+                    .into_iter()
+                    .zip(clip.iter())
+                    .map(|(p, c)| clip_forward_peak(p, *c, nu))
+                    .collect();
+                let ray = PlanetRay::trace(atmosphere, *x, omega, &phase);
+                order_radiance(tables, albedo, &ray, omega_s, self.source, ground)
+            }
         }
-        OrderSource::Order(_) => vec![Spectrum::ONE; atmosphere.constituents.len()],
     }
 }
 
-/// L_n(x, ω) along `ray` (traced with `order_phase`): the order's source gathered along it, and
+/// L_n(x, ω) along `ray` (traced by `PointRays`): the order's source gathered along it, and
 /// the ground it reaches lit by E_{n−1}; (the whole, the part the ground reflected).
 fn order_radiance(
     tables: &AtmosphereTables,
@@ -798,15 +827,8 @@ fn ground_order(atmosphere: &Atmosphere, tables: &AtmosphereTables, source: Orde
     let (rb, rt) = (atmosphere.bottom_radius, atmosphere.top_radius);
     let x = Position::new(0.0, 0.0, inside_shell(rb, rb, rt));
     let directions = hemisphere_directions();
-    // A later order's rays take no phase value: the same rays serve every sun (as a row of
-    // `gather_order`'s).
-    let shared: Option<Vec<PlanetRay>> = match source {
-        OrderSource::Order(_) => {
-            let unit = vec![Spectrum::ONE; atmosphere.constituents.len()];
-            Some(directions.iter().map(|&(omega, _)| PlanetRay::trace(atmosphere, x, omega, &unit)).collect())
-        }
-        OrderSource::Sun(_) => None,
-    };
+    // As a row of `gather_order`'s: a later order's rays serve every sun.
+    let rays = PointRays::new(atmosphere, x, directions.iter().map(|&(omega, _)| omega), source);
     (0..GROUND_IRRADIANCE_SIZE)
         .into_par_iter()
         .map(|k| {
@@ -814,16 +836,7 @@ fn ground_order(atmosphere: &Atmosphere, tables: &AtmosphereTables, source: Orde
             let omega_s = Direction::new((1.0 - mu_s * mu_s).max(0.0).sqrt(), 0.0, mu_s);
             let mut e = Spectrum::ZERO;
             for (d, &(omega, weight)) in directions.iter().enumerate() {
-                let l = match &shared {
-                    Some(rays) => {
-                        order_radiance(tables, Spectrum::ZERO, &rays[d], omega_s, source, GroundLight::Direct)
-                    }
-                    None => {
-                        let ray =
-                            PlanetRay::trace(atmosphere, x, omega, &order_phase(atmosphere, source, omega, omega_s));
-                        order_radiance(tables, Spectrum::ZERO, &ray, omega_s, source, GroundLight::Direct)
-                    }
-                };
+                let l = rays.order_radiance(tables, Spectrum::ZERO, d, omega, omega_s, GroundLight::Direct);
                 e += l.0 * weight;
             }
             e
@@ -968,7 +981,7 @@ struct PlanetRayStep {
 
 impl PlanetRay {
     /// March `MS_MARCH_STEPS` steps; `phase` holds each constituent's phase value for the
-    /// medium's σ_s p (`order_phase`).
+    /// medium's σ_s p (`PointRays`).
     fn trace(atmosphere: &Atmosphere, x: Position, omega: Direction, phase: &[Spectrum]) -> Self {
         let (rb, rt) = (atmosphere.bottom_radius, atmosphere.top_radius);
         let r = x.length();
