@@ -152,10 +152,15 @@ fn bilinear_mix(a: Spectrum, b: Spectrum, c: Spectrum, d: Spectrum, f: vec2<f32>
 /// sampler because Rgba32Float is not filterable everywhere (WebGPU's `float32-filterable` is
 /// optional) and because hardware filtering keeps only 8 bits of the weights.
 fn sample_table(table: texture_2d_array<f32>, layer: u32, uv: vec2<f32>, size: vec2<u32>, row0: u32, row1: u32) -> Spectrum {
-    let t = bilinear_taps(uv, size, row0, row1);
-    let a = textureLoad(table, t.lo, layer, 0).xyz;
-    let b = textureLoad(table, vec2<u32>(t.hi.x, t.lo.y), layer, 0).xyz;
-    let c = textureLoad(table, vec2<u32>(t.lo.x, t.hi.y), layer, 0).xyz;
-    let d = textureLoad(table, t.hi, layer, 0).xyz;
+    return table_at(table, layer, bilinear_taps(uv, size, row0, row1), 0u);
+}
+
+/// The bilinear sample at footprint `t`, its rows `row_offset` further down (`Table2::at`): a
+/// part of a stacked table whose parts share one layout reads at one footprint.
+fn table_at(table: texture_2d_array<f32>, layer: u32, t: BilinearTaps, row_offset: u32) -> Spectrum {
+    let a = textureLoad(table, vec2<u32>(t.lo.x, row_offset + t.lo.y), layer, 0).xyz;
+    let b = textureLoad(table, vec2<u32>(t.hi.x, row_offset + t.lo.y), layer, 0).xyz;
+    let c = textureLoad(table, vec2<u32>(t.lo.x, row_offset + t.hi.y), layer, 0).xyz;
+    let d = textureLoad(table, vec2<u32>(t.hi.x, row_offset + t.hi.y), layer, 0).xyz;
     return bilinear_mix(a, b, c, d, t.f);
 }
