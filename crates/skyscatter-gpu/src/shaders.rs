@@ -149,9 +149,7 @@ pub fn assemble(name: &str, outputs: &[Resource], formats: crate::bindings::Texe
     for m in closure(name).into_iter().filter(|m| m.name != "types") {
         // The table's parts read by the hardware where the device filters f32, else by hand.
         let (file, source) = match m.name {
-            "multiple_scattering_moments" if !formats.filterable_lut => {
-                ("multiple_scattering_moments_taps", MULTIPLE_SCATTERING_MOMENTS_BY_TAPS)
-            }
+            "multiple_scattering_moments" if !formats.filterable_lut => MULTIPLE_SCATTERING_MOMENTS_BY_TAPS,
             _ => (m.name, m.source),
         };
         s.push_str(&format!("\n// ---- {file}.wgsl\n"));
@@ -160,11 +158,13 @@ pub fn assemble(name: &str, outputs: &[Resource], formats: crate::bindings::Texe
     s
 }
 
-/// `multiple_scattering_moments` for a device whose Rgba32Float tables do not filter.
-const MULTIPLE_SCATTERING_MOMENTS_BY_TAPS: &str = include_str!("shaders/multiple_scattering_moments_taps.wgsl");
+/// `multiple_scattering_moments` for a device whose Rgba32Float tables do not filter: (file
+/// name, source).
+const MULTIPLE_SCATTERING_MOMENTS_BY_TAPS: (&str, &str) =
+    ("multiple_scattering_moments_taps", include_str!("shaders/multiple_scattering_moments_taps.wgsl"));
 
 /// The files that stand in for a module of `MODULES` on some devices (`assemble`).
-pub const MODULE_VARIANTS: &[&str] = &["multiple_scattering_moments_taps"];
+pub const MODULE_VARIANTS: &[&str] = &[MULTIPLE_SCATTERING_MOMENTS_BY_TAPS.0];
 
 /// A compute pass: its module, entry point and the resources it writes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
