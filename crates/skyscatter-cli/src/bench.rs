@@ -141,6 +141,8 @@ fn run_gpu(a: &BenchArgs) -> Result<(), Error> {
             "lut_view_compute_ms": view.compute_ms,
             "lut_view_display_ms": view.display_ms,
             "lut_sun_moving_display_ms": view.sun_moving_display_ms,
+            "lut_sun_moving_stack_first_ms": view.sun_moving_stack_first_ms,
+            "lut_sun_moving_stack_display_ms": view.sun_moving_stack_display_ms,
             "lut_sun_step_deg": SUN_STEP_DEG,
             "lut_view_timing": "host clock around a blocking submit, median; tables built once before",
             "environment": {
@@ -200,6 +202,8 @@ fn run_gpu(a: &BenchArgs) -> Result<(), Error> {
         println!("    {:<30} {:>10.3} ms", "per-pixel compute pass", view.compute_ms);
         println!("    {:<30} {:>10.3} ms", "per-pixel render pass (8-bit)", view.display_ms);
         println!("    {:<30} {:>10.3} ms", format!("sun +{SUN_STEP_DEG}° per frame"), view.sun_moving_display_ms);
+        println!("    {:<30} {:>10.3} ms", "  from the stack, first frame", view.sun_moving_stack_first_ms);
+        println!("    {:<30} {:>10.3} ms", "  from the stack, after it", view.sun_moving_stack_display_ms);
         println!(
             "  environment, {0}² × 6 with {1} mips and SH ({env_frames} frames, host clock)",
             env.size,

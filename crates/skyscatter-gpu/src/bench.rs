@@ -162,6 +162,10 @@ pub struct ViewTimings {
     /// The sun raised 0.1° before each frame: the sky-view table rebuilt (the tables of the
     /// bodies kept), then the render pass into the display target.
     pub sun_moving_display_ms: f64,
+    /// The same with the sky-view stack (`SkyRenderer::set_sun_stack`): the first frame, which
+    /// builds the stack, and the median of those after it, each reading its table from it.
+    pub sun_moving_stack_first_ms: f64,
+    pub sun_moving_stack_display_ms: f64,
 }
 
 /// The sun's step per frame of `ViewTimings::sun_moving_display_ms`. units: degrees.
@@ -204,7 +208,7 @@ pub fn time_view_frames(
     });
     let mut moving = scene.clone();
     let mut failed = None;
-    let sun_moving_display_ms = time(renderer, &mut |r, e| {
+    let mut sun_step = |r: &mut SkyRenderer, e: &mut wgpu::CommandEncoder| {
         if let Some(s) = moving.suns.first_mut() {
             // Up by a step, back to the start before it would pass the zenith.
             let start = scene.suns[0].elevation_deg;
@@ -215,11 +219,24 @@ pub fn time_view_frames(
             failed = Some(err);
         }
         r.record_display(e, &display_view, DISPLAY_FORMAT, &tone, false);
-    });
+    };
+    let sun_moving_display_ms = time(renderer, &mut sun_step);
+    renderer.set_sun_stack(true);
+    let mut encoder = gpu.device.create_command_encoder(&Default::default());
+    sun_step(renderer, &mut encoder);
+    let sun_moving_stack_first_ms = blocking_submit_ms(gpu, encoder);
+    let sun_moving_stack_display_ms = time(renderer, &mut sun_step);
+    renderer.set_sun_stack(false);
     if let Some(err) = failed {
         return Err(err);
     }
-    Ok(ViewTimings { compute_ms, display_ms, sun_moving_display_ms })
+    Ok(ViewTimings {
+        compute_ms,
+        display_ms,
+        sun_moving_display_ms,
+        sun_moving_stack_first_ms,
+        sun_moving_stack_display_ms,
+    })
 }
 
 /// `record_environment` timed: a full update of a `size`² cube with its mip chain and the SH,

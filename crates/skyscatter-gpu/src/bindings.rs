@@ -22,6 +22,9 @@ pub enum Resource {
     SkyViewRadianceOut,
     SkyViewLut,
     SkyViewLutOut,
+    /// The sky-view table over the sun's elevation (`sky_view_stack.wgsl`).
+    SkyViewStack,
+    SkyViewStackOut,
     AerialInscattering,
     AerialInscatteringOut,
     AerialTransmittance,
@@ -137,6 +140,8 @@ pub const ALL_RESOURCES: &[Resource] = &[
     Resource::SkyViewRadianceOut,
     Resource::SkyViewLut,
     Resource::SkyViewLutOut,
+    Resource::SkyViewStack,
+    Resource::SkyViewStackOut,
     Resource::AerialInscattering,
     Resource::AerialInscatteringOut,
     Resource::AerialTransmittance,
@@ -214,6 +219,8 @@ impl Resource {
             Resource::SkyViewRadianceOut => "sky_view_radiance_out",
             Resource::SkyViewLut => "sky_view_lut",
             Resource::SkyViewLutOut => "sky_view_lut_out",
+            Resource::SkyViewStack => "sky_view_stack",
+            Resource::SkyViewStackOut => "sky_view_stack_out",
             Resource::AerialInscattering => "aerial_inscattering",
             Resource::AerialInscatteringOut => "aerial_inscattering_out",
             Resource::AerialTransmittance => "aerial_transmittance",
@@ -250,10 +257,11 @@ impl Resource {
         let name = self.wgsl_name();
         match self {
             Resource::Scene => format!("<uniform> {name}: SceneUniforms"),
-            Resource::TransmittanceLut | Resource::MultipleScatteringLut | Resource::RefractionLut => {
-                format!(" {name}: texture_2d_array<f32>")
-            }
-            Resource::TransmittanceLutOut | Resource::MultipleScatteringLutOut => {
+            Resource::TransmittanceLut
+            | Resource::MultipleScatteringLut
+            | Resource::RefractionLut
+            | Resource::SkyViewStack => format!(" {name}: texture_2d_array<f32>"),
+            Resource::TransmittanceLutOut | Resource::MultipleScatteringLutOut | Resource::SkyViewStackOut => {
                 format!(" {name}: texture_storage_2d_array<{lut}, write>")
             }
             Resource::GroundIrradiance => format!("<storage, read> {name}: array<vec4<f32>>"),
@@ -326,8 +334,10 @@ impl Resource {
                 view_dimension: TextureViewDimension::D2Array,
                 multisampled: false,
             },
-            Resource::TransmittanceLut | Resource::RefractionLut => texture(TextureViewDimension::D2Array),
-            Resource::TransmittanceLutOut | Resource::MultipleScatteringLutOut => {
+            Resource::TransmittanceLut | Resource::RefractionLut | Resource::SkyViewStack => {
+                texture(TextureViewDimension::D2Array)
+            }
+            Resource::TransmittanceLutOut | Resource::MultipleScatteringLutOut | Resource::SkyViewStackOut => {
                 storage_texture(LUT_FORMAT, TextureViewDimension::D2Array)
             }
             Resource::GroundIrradiance | Resource::Rays | Resource::Stars => {

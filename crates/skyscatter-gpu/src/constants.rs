@@ -43,6 +43,21 @@ pub const WORKGROUP_SIZE_1D: u32 = 64;
 /// (mip 1 of a 256² cube is 128 rows of 1,024 GGX reads a texel) to what a frame can spare.
 pub const PREFILTER_BAND_ROWS: u32 = 32;
 
+/// The sky-view stack (`sky_view_stack.wgsl`): the sky-view table of a one-sun sky over the
+/// sun's elevation, from which each frame of a moving sun takes its table by interpolation
+/// instead of a march. Its columns span the half azimuth as the table's own do (crowded toward
+/// the sun), fewer of them: the phase values, which carry the sharp forward peak, are applied
+/// per frame, and what the stack holds is smooth in the azimuth.
+pub const SKY_VIEW_STACK_WIDTH: u32 = 16;
+/// The stack's slices over the sun's elevation e ∈ [−90°, 90°], at e = 90° sinh(k x)/sinh(k) for
+/// x evenly over [−1, 1]: 0.28° apart at the horizon, where the sky changes fastest with the
+/// sun, 0.9° at ±10°, 1.2° in deep twilight (−14°) and 7.6° at the zenith. With the slices read
+/// quadratically in the logarithm (`sky_view_from_stack.wgsl`), 64 slices at k = 3.5 were off
+/// by 1.2 % at −14°, these by 0.6 % (`tests/sky_view_stack.rs`).
+pub const SKY_VIEW_STACK_SLICES: u32 = 96;
+/// k of the slices' spacing.
+pub const SKY_VIEW_STACK_CROWDING: f32 = 4.0;
+
 /// Aerial-perspective froxels: N × N × N over the camera's image and depth (Hillaire 2020: 32³).
 pub const AERIAL_PERSPECTIVE_SIZE: u32 = 32;
 /// March steps inside each froxel slice.
@@ -147,6 +162,9 @@ pub fn shared_constants() -> Vec<(&'static str, WgslValue)> {
         ("WORKGROUP_SIZE_1D", U32(WORKGROUP_SIZE_1D)),
         ("PREFILTER_BAND_ROWS", U32(PREFILTER_BAND_ROWS)),
         ("AERIAL_PERSPECTIVE_SIZE", U32(AERIAL_PERSPECTIVE_SIZE)),
+        ("SKY_VIEW_STACK_WIDTH", U32(SKY_VIEW_STACK_WIDTH)),
+        ("SKY_VIEW_STACK_SLICES", U32(SKY_VIEW_STACK_SLICES)),
+        ("SKY_VIEW_STACK_CROWDING", F32(SKY_VIEW_STACK_CROWDING)),
         ("AERIAL_PERSPECTIVE_STEPS_PER_SLICE", U32(AERIAL_PERSPECTIVE_STEPS_PER_SLICE)),
         ("REFRACTION_LUT_WIDTH", u(REFRACTION_LUT_WIDTH)),
         ("REFRACTION_LUT_HEIGHT", u(REFRACTION_LUT_HEIGHT)),

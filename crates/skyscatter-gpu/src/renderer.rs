@@ -122,6 +122,26 @@ fn same_sky_view(a: &Frame, b: &Frame) -> bool {
         && bytemuck::bytes_of(&strip(a)) == bytemuck::bytes_of(&strip(b))
 }
 
+/// What the sky-view stack of `frame` depends on (`sky_view_stack.wgsl`), or None where the
+/// frame has no stack: one distant sun and one body, on the LUT path. The uniforms but for the
+/// camera's orientation and what the sun's direction sets (its direction, the table's azimuth
+/// frame, the apparent discs, the sunlit columns), and the shape.
+fn sky_view_stack_key(frame: &Frame) -> Option<(Vec<u8>, SceneShape)> {
+    let u = &frame.uniforms;
+    let one_sun = u.light_count == 1 && u.lights[0].disc_radiance[3] == 0.0 && u.sky_view.light_side[3] == 0.0;
+    if frame.path != Path::Lut || u.body_count != 1 || !one_sun {
+        return None;
+    }
+    let mut u = *u;
+    u.camera = bytemuck::Zeroable::zeroed();
+    u.sky_view.light_horizontal = [0.0; 4];
+    u.sky_view.light_side = [0.0; 4];
+    u.sky_view.discs = bytemuck::Zeroable::zeroed();
+    u.sky_view_exact_from_column = 0;
+    u.lights[0].direction = [0.0, 0.0, 0.0, u.lights[0].direction[3]];
+    Some((bytemuck::bytes_of(&u).to_vec(), frame.shape.any_stars()))
+}
+
 struct Table {
     _texture: wgpu::Texture,
     view: wgpu::TextureView,
@@ -181,6 +201,9 @@ struct Frame {
     /// recorded, dispatched by the counts the meter writes (`rod_blur.wgsl`), and the display
     /// pass mixes in the rod image.
     blurs: bool,
+    /// Whether the sky-view table is read from the sky-view stack (`set_sun_stack`): the frame
+    /// before had the same stack, so only the sun moved.
+    from_stack: bool,
 }
 
 /// The night-vision blur's textures at the picture's size (`rod_blur.wgsl`): the LUT path's
@@ -444,6 +467,12 @@ pub struct SkyRenderer {
     sky_view: Table,
     /// The sky-view table in f32 before `Pass::SkyViewEncode` scales it into `sky_view`.
     sky_view_radiance: Table,
+    /// The sky-view table over the sun's elevation (`sky_view_stack.wgsl`), and the
+    /// `sky_view_stack_key` it was built for.
+    sky_view_stack: Table,
+    sky_view_stack_built: std::sync::Mutex<Option<(Vec<u8>, SceneShape)>>,
+    /// Read the sky-view table from the stack while only the sun moves (`set_sun_stack`).
+    sun_stack: bool,
     linear_sampler: wgpu::Sampler,
     aerial_inscattering: Table,
     aerial_transmittance: Table,
@@ -550,6 +579,15 @@ impl SkyRenderer {
         let sky_view =
             table_in(device, "sky-view LUT", sky_view_size, d2, wgpu::TextureViewDimension::D2, formats.sky_view_lut);
         let sky_view_radiance = table(device, "sky-view radiance", sky_view_size, d2, wgpu::TextureViewDimension::D2);
+        // Each slice: every constituent's part and the rest, side by side (`sky_view_stack.wgsl`).
+        let stack_width = SKY_VIEW_STACK_WIDTH * (MAX_CONSTITUENTS as u32 + 1);
+        let sky_view_stack = table(
+            device,
+            "sky-view stack",
+            extent(stack_width as usize, SKY_VIEW_LUT_HEIGHT, SKY_VIEW_STACK_SLICES),
+            d2,
+            array,
+        );
         let linear_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("linear, clamp to edge"),
             mag_filter: wgpu::FilterMode::Linear,
@@ -607,6 +645,9 @@ impl SkyRenderer {
             scattering_orders,
             sky_view,
             sky_view_radiance,
+            sky_view_stack,
+            sky_view_stack_built: std::sync::Mutex::new(None),
+            sun_stack: false,
             linear_sampler,
             aerial_inscattering,
             aerial_transmittance,
@@ -627,9 +668,13 @@ impl SkyRenderer {
                 mapped_at_creation: false,
             }),
         };
-        for pass in
-            Pass::TABLE_PASSES.into_iter().chain([Pass::SkyViewLut, Pass::SkyViewEncode, Pass::AerialPerspectiveLut])
-        {
+        for pass in Pass::TABLE_PASSES.into_iter().chain([
+            Pass::SkyViewLut,
+            Pass::SkyViewEncode,
+            Pass::SkyViewStack,
+            Pass::SkyViewFromStack,
+            Pass::AerialPerspectiveLut,
+        ]) {
             let group = renderer.bind_group(pass, &[]);
             renderer.table_groups.insert(pass, group);
         }
@@ -647,15 +692,25 @@ impl SkyRenderer {
             _ => shape.any_stars(),
         };
         let shape = match pass {
-            Pass::SkyViewLut | Pass::RenderMarch | Pass::RadianceRays | Pass::EnvironmentSkyMarch => shape,
+            Pass::SkyViewLut
+            | Pass::SkyViewStack
+            | Pass::RenderMarch
+            | Pass::RadianceRays
+            | Pass::EnvironmentSkyMarch => shape,
             _ => shape.any_airglow(),
         };
         match pass {
             _ if Pass::TABLE_PASSES.contains(&pass) => SceneShape::GENERAL,
             Pass::ApplyAerialPerspective => SceneShape::GENERAL,
             Pass::EnvironmentDownsample | Pass::EnvironmentPrefilter | Pass::EnvironmentSh => SceneShape::GENERAL,
-            Pass::SkyViewLut | Pass::RadianceRays | Pass::EnvironmentSkyMarch => shape.any_camera(),
-            Pass::SkyViewEncode | Pass::MeterPicture | Pass::RodBlurRows | Pass::RodBlurColumns => SceneShape::GENERAL,
+            Pass::SkyViewLut | Pass::SkyViewStack | Pass::RadianceRays | Pass::EnvironmentSkyMarch => {
+                shape.any_camera()
+            }
+            Pass::SkyViewEncode
+            | Pass::SkyViewFromStack
+            | Pass::MeterPicture
+            | Pass::RodBlurRows
+            | Pass::RodBlurColumns => SceneShape::GENERAL,
             _ => shape,
         }
     }
@@ -758,6 +813,9 @@ impl SkyRenderer {
             Resource::SkyViewRadiance | Resource::SkyViewRadianceOut => {
                 wgpu::BindingResource::TextureView(&self.sky_view_radiance.view)
             }
+            Resource::SkyViewStack | Resource::SkyViewStackOut => {
+                wgpu::BindingResource::TextureView(&self.sky_view_stack.view)
+            }
             Resource::AerialInscattering | Resource::AerialInscatteringOut => {
                 wgpu::BindingResource::TextureView(&self.aerial_inscattering.view)
             }
@@ -814,6 +872,21 @@ impl SkyRenderer {
         self.specialise = on;
     }
 
+    /// Whether a frame whose sky differs from the last one's only by the sun's direction reads
+    /// its sky-view table from the sky-view stack instead of marching it (default off): one
+    /// distant sun and one body on the LUT path. The first such frame builds the stack, the
+    /// sky-view table at 96 elevations of the sun (`sky_view_stack.wgsl`); each after it costs a
+    /// table read, within the bound `tests/sky_view_stack.rs` holds it to. For a sun that
+    /// moves every frame (an interactive viewer's time-lapse). Takes effect at the next `update`.
+    /// Turned off, a table read from the stack is marched again at the next frame.
+    pub fn set_sun_stack(&mut self, on: bool) {
+        self.sun_stack = on;
+        if let Some(frame) = self.frame.as_mut().filter(|f| f.from_stack && !on) {
+            frame.from_stack = false;
+            self.sky_view_current.store(false, std::sync::atomic::Ordering::Relaxed);
+        }
+    }
+
     /// Prepare a frame of `scene` seen by its own camera, lit by its suns.
     pub fn update(&mut self, scene: &Scene) -> Result<Path, Error> {
         let rig = CameraRig::from_scene(scene);
@@ -854,13 +927,22 @@ impl SkyRenderer {
             meters: scene.camera.auto_exposure || scene.camera.night_vision != NightVision::Off,
             blurs: scene.camera.night_vision != NightVision::Off,
             disc_rects: if path == Path::Lut { disc_rects(&uniforms, &rig) } else { [None; MAX_LIGHTS + MAX_BODIES] },
+            from_stack: false,
         };
+        let mut frame = frame;
         if frame.blurs && self.rod_images.size != (rig.width, rig.height) {
             self.rod_images = RodImages::new(&self.device, self.output_format, (rig.width, rig.height));
         }
         self.queue.write_buffer(&self.scene_buffer, 0, bytemuck::bytes_of(&uniforms));
-        if self.frame.is_none_or(|old| !same_sky_view(&old, &frame)) {
+        if self.frame.as_ref().is_none_or(|old| !same_sky_view(old, &frame)) {
             self.sky_view_current.store(false, std::sync::atomic::Ordering::Relaxed);
+            let key = sky_view_stack_key(&frame);
+            frame.from_stack = self.sun_stack
+                && key.is_some()
+                && self.frame.as_ref().is_some_and(|old| sky_view_stack_key(old) == key);
+        } else {
+            // The table is the one before, however it was made.
+            frame.from_stack = self.sun_stack && self.frame.as_ref().is_some_and(|old| old.from_stack);
         }
         self.frame = Some(frame);
         let mut wanted: Vec<_> = self
@@ -1096,6 +1178,7 @@ impl SkyRenderer {
             meters: false,
             blurs: false,
             disc_rects: [None; MAX_LIGHTS + MAX_BODIES],
+            from_stack: false,
         });
         self.sky_view_current.store(false, std::sync::atomic::Ordering::Relaxed);
         self.prepare_pipelines(shape, &[Pass::RadianceRays]);
@@ -1117,7 +1200,12 @@ impl SkyRenderer {
         let mut passes = Pass::atmosphere_tables(self.frame().scattering_orders);
         match self.path() {
             Some(Path::Lut) => {
-                passes.extend([Pass::SkyViewLut, Pass::SkyViewEncode, Pass::AerialPerspectiveLut, Pass::RenderSkyView])
+                if self.frame().from_stack {
+                    passes.extend([Pass::SkyViewStack, Pass::SkyViewFromStack]);
+                } else {
+                    passes.push(Pass::SkyViewLut);
+                }
+                passes.extend([Pass::SkyViewEncode, Pass::AerialPerspectiveLut, Pass::RenderSkyView])
             }
             _ => passes.push(Pass::RenderMarch),
         }
@@ -1145,6 +1233,12 @@ impl SkyRenderer {
                 (sky_view_width(&frame.uniforms).div_ceil(g), (SKY_VIEW_LUT_HEIGHT as u32).div_ceil(g), 1)
             }
             Pass::SkyViewEncode => (1, 1, 1),
+            Pass::SkyViewStack => {
+                (SKY_VIEW_STACK_WIDTH.div_ceil(g), (SKY_VIEW_LUT_HEIGHT as u32).div_ceil(g), SKY_VIEW_STACK_SLICES)
+            }
+            Pass::SkyViewFromStack => {
+                (sky_view_width(&frame.uniforms).div_ceil(g), (SKY_VIEW_LUT_HEIGHT as u32).div_ceil(g), 1)
+            }
             Pass::AerialPerspectiveLut => (AERIAL_PERSPECTIVE_SIZE.div_ceil(g), AERIAL_PERSPECTIVE_SIZE.div_ceil(g), 1),
             Pass::RenderSkyView | Pass::RenderMarch => (w.div_ceil(g), h.div_ceil(g), 1),
             Pass::RadianceRays => (frame.uniforms.ray_count.div_ceil(WORKGROUP_SIZE_1D), 1, 1),
@@ -1306,9 +1400,12 @@ impl SkyRenderer {
         }
         let passes = self.passes();
         // The swap runs for every frame with a sky-view LUT, so that it is marked current.
-        let stale_sky_view = passes.contains(&Pass::SkyViewLut) && !self.sky_view_current.swap(true, Relaxed);
+        let stale_sky_view = passes.iter().any(|p| p.builds_sky_view()) && !self.sky_view_current.swap(true, Relaxed);
         for pass in passes.into_iter().filter(|p| !p.draws_picture()) {
-            let sky_view = matches!(pass, Pass::SkyViewLut | Pass::SkyViewEncode);
+            let sky_view = pass.builds_sky_view() || matches!(pass, Pass::SkyViewEncode | Pass::SkyViewStack);
+            if pass == Pass::SkyViewStack && !(self.sky_view_stack_stale() || all) {
+                continue;
+            }
             if all || (sky_view && stale_sky_view) {
                 let dispatches = self.dispatches(pass, self.frame());
                 self.dispatch_shapes(encoder, pass, &self.table_groups[&pass], &dispatches, None);
@@ -1359,10 +1456,24 @@ impl SkyRenderer {
             if !tables_stale && atmosphere_tables.contains(&pass) {
                 continue;
             }
+            // The stack when it is not the prepared frame's (or when timed).
+            if pass == Pass::SkyViewStack && !self.sky_view_stack_stale() && timing.is_none() {
+                continue;
+            }
             let t = timing.map(|(q, first)| (q, first + 2 * k as u32));
             self.record_pass_timed(encoder, pass, target, t);
         }
-        self.sky_view_current.store(passes.contains(&Pass::SkyViewLut), std::sync::atomic::Ordering::Relaxed);
+        self.sky_view_current.store(passes.iter().any(|p| p.builds_sky_view()), std::sync::atomic::Ordering::Relaxed);
+    }
+
+    /// Whether the sky-view stack was not built for the prepared frame's `sky_view_stack_key`;
+    /// marks it built (the caller records it).
+    fn sky_view_stack_stale(&self) -> bool {
+        let key = sky_view_stack_key(self.frame());
+        let mut built = self.sky_view_stack_built.lock().unwrap_or_else(|p| p.into_inner());
+        let stale = *built != key;
+        *built = key;
+        stale
     }
 
     /// Aerial perspective over the caller's geometry: `color_out = color_in · T + L` per pixel,

@@ -81,6 +81,8 @@ pub const MODULES: &[Module] = &[
     module!("scattering_orders", ["multiple_scattering"], [Scene, ScatteringOrders]),
     module!("sky_view_lut", ["scattering", "lut"], [Scene]),
     module!("sky_view_encode", ["lut"], [Scene, SkyViewRadiance]),
+    module!("sky_view_stack", ["scattering", "lut"], [Scene]),
+    module!("sky_view_from_stack", ["lut", "atmosphere"], [Scene, SkyViewStack]),
     module!("aerial_perspective_lut", ["scattering", "camera"], [Scene]),
     module!("render_sky_view", ["sky_view", "camera", "point_splats"], [Scene]),
     module!("render_march", ["scattering", "camera", "point_splats"], [Scene]),
@@ -187,6 +189,10 @@ pub enum Pass {
     SkyViewLut,
     /// The sky-view table into its filterable half floats, scaled by its peak.
     SkyViewEncode,
+    /// The sky-view table over the sun's elevation, for frames where only the sun moves.
+    SkyViewStack,
+    /// The sky-view table from the stack, instead of `SkyViewLut`'s march.
+    SkyViewFromStack,
     AerialPerspectiveLut,
     RenderSkyView,
     RenderMarch,
@@ -250,7 +256,7 @@ impl Pass {
         Pass::EnvironmentSh,
     ];
 
-    pub const ALL: [Pass; 25] = [
+    pub const ALL: [Pass; 27] = [
         Pass::TransmittanceLut,
         Pass::FirstScatteringOrder,
         Pass::FirstGroundOrder,
@@ -262,6 +268,8 @@ impl Pass {
         Pass::FinishScatteringOrdersOdd,
         Pass::SkyViewLut,
         Pass::SkyViewEncode,
+        Pass::SkyViewStack,
+        Pass::SkyViewFromStack,
         Pass::AerialPerspectiveLut,
         Pass::RenderSkyView,
         Pass::RenderMarch,
@@ -291,6 +299,8 @@ impl Pass {
             | Pass::FinishScatteringOrdersOdd => "scattering_orders",
             Pass::SkyViewLut => "sky_view_lut",
             Pass::SkyViewEncode => "sky_view_encode",
+            Pass::SkyViewStack => "sky_view_stack",
+            Pass::SkyViewFromStack => "sky_view_from_stack",
             Pass::AerialPerspectiveLut => "aerial_perspective_lut",
             Pass::RenderSkyView => "render_sky_view",
             Pass::RenderMarch => "render_march",
@@ -320,6 +330,8 @@ impl Pass {
             Pass::FinishScatteringOrdersOdd => "finish_odd_orders",
             Pass::SkyViewLut => "build_sky_view_lut",
             Pass::SkyViewEncode => "encode_sky_view_lut",
+            Pass::SkyViewStack => "build_sky_view_stack",
+            Pass::SkyViewFromStack => "sky_view_from_stack",
             Pass::AerialPerspectiveLut => "build_aerial_perspective_lut",
             Pass::RenderSkyView => "render_sky_view",
             Pass::RenderMarch => "render_march",
@@ -335,6 +347,11 @@ impl Pass {
             Pass::RodBlurRows => "rod_blur_rows",
             Pass::RodBlurColumns => "rod_blur_columns",
         }
+    }
+
+    /// Whether the pass writes the sky-view table's radiance (by its march, or from the stack).
+    pub fn builds_sky_view(self) -> bool {
+        matches!(self, Pass::SkyViewLut | Pass::SkyViewFromStack)
     }
 
     /// Whether the pass writes the picture (the caller's target) rather than a table.
@@ -357,7 +374,8 @@ impl Pass {
             | Pass::FinishScatteringOrdersOdd => {
                 &[Resource::MultipleScatteringLutOut, Resource::GroundIrradianceOut, Resource::ScatteringOrders]
             }
-            Pass::SkyViewLut => &[Resource::SkyViewRadianceOut],
+            Pass::SkyViewLut | Pass::SkyViewFromStack => &[Resource::SkyViewRadianceOut],
+            Pass::SkyViewStack => &[Resource::SkyViewStackOut],
             Pass::SkyViewEncode => &[Resource::SkyViewLutOut],
             Pass::AerialPerspectiveLut => &[Resource::AerialInscatteringOut, Resource::AerialTransmittanceOut],
             Pass::RenderSkyView | Pass::RenderMarch => &[Resource::Output],
@@ -396,6 +414,8 @@ impl Pass {
             Pass::FinishScatteringOrdersOdd => "scattering orders: sum, tail and tables (odd count)",
             Pass::SkyViewLut => "sky-view LUT",
             Pass::SkyViewEncode => "sky-view LUT: half floats",
+            Pass::SkyViewStack => "sky-view stack over the sun's elevation",
+            Pass::SkyViewFromStack => "sky-view LUT from the stack",
             Pass::AerialPerspectiveLut => "aerial-perspective froxels",
             Pass::RenderSkyView => "render from sky view",
             Pass::RenderMarch => "render by ray march",

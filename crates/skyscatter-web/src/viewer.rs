@@ -161,6 +161,14 @@ impl Viewer {
         format!("skyscatter-gpu SkyRenderer, {path}{how}")
     }
 
+    /// Whether the sun moves from frame to frame (Play, the benchmark's sun step): a frame whose
+    /// sky differs from the last one's only by the sun takes its sky-view table from the
+    /// renderer's stack over the sun's elevation, built at the first such frame
+    /// (`SkyRenderer::set_sun_stack`); off, the table is marched again at the next frame.
+    pub fn set_sun_moving(&mut self, on: bool) {
+        self.renderer.set_sun_stack(on);
+    }
+
     /// Show the scene of this state (JSON, see `state.rs`) at the canvas's size. A bad value is
     /// an error naming the control; the previous picture stays.
     pub fn set_state(&mut self, state_json: &str) -> Result<(), JsValue> {

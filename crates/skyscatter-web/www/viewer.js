@@ -232,10 +232,15 @@ function startPlay() {
   playHour = 12 - Math.acos(cosH) * 180 / Math.PI / 15;
   playing = true;
   $('play').textContent = '⏸ Pause';
+  // The sun moves every frame: its sky-view tables from the renderer's stack over its elevation.
+  viewer?.set_sun_moving(true);
 }
 function stopPlay() {
   playing = false;
   $('play').textContent = '▶ Play';
+  // Paused, the picture's table is marched again.
+  viewer?.set_sun_moving(false);
+  pending = true;
 }
 
 function loop(time) {
@@ -336,7 +341,9 @@ async function bench() {
     $('status').textContent = `sunstep: ${params.get('sunstep')} is not a number of degrees in [0, 10]`;
     return;
   }
-  // With a sun step, each frame first moves the sun (as Play does): its tables are rebuilt.
+  // With a sun step, each frame first moves the sun (as Play does): its tables are rebuilt, the
+  // sky-view table from the renderer's stack over the sun's elevation, as Play has it.
+  if (sunstep > 0) viewer.set_sun_moving(true);
   const step = () => {
     if (sunstep > 0) {
       setControl('sun_el', valueOf('sun_el') + sunstep);

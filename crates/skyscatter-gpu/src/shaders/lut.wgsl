@@ -164,3 +164,17 @@ fn table_at(table: texture_2d_array<f32>, layer: u32, t: BilinearTaps, row_offse
     let d = textureLoad(table, vec2<u32>(t.hi.x, row_offset + t.hi.y), layer, 0).xyz;
     return bilinear_mix(a, b, c, d, t.f);
 }
+
+/// The sun's elevation at slice s of the sky-view stack (`SKY_VIEW_STACK_SLICES`): x evenly
+/// over [−1, 1], e = (π/2) sinh(k x)/sinh(k).
+fn sky_view_stack_elevation(s: u32) -> Angle {
+    let x = 2.0 * f32(s) / f32(SKY_VIEW_STACK_SLICES - 1u) - 1.0;
+    return 0.5 * PI * sinh(SKY_VIEW_STACK_CROWDING * x) / sinh(SKY_VIEW_STACK_CROWDING);
+}
+
+/// The inverse: the stack's fractional slice index at the sun's elevation e.
+fn sky_view_stack_slice(e: Angle) -> f32 {
+    let k = SKY_VIEW_STACK_CROWDING;
+    let x = asinh(clamp(e / (0.5 * PI), -1.0, 1.0) * sinh(k)) / k;
+    return clamp(0.5 * (x + 1.0), 0.0, 1.0) * f32(SKY_VIEW_STACK_SLICES - 1u);
+}

@@ -34,47 +34,63 @@ struct StepSource {
 
 fn step_source(i: u32, rel: Position, dir: Direction) -> StepSource {
     let body = &scene.bodies[i];
+    let altitude = length(rel) - body.atmosphere.bottom_radius;
+    let p = body.centre.xyz + rel;
+    var out = StepSource(Spectrum(0.0), Spectrum(0.0));
+    for (var l = 0u; l < scene.light_count; l++) {
+        let medium = sample_medium(i, altitude, l);
+        out.sigma_t = medium.sigma_t;
+        let part = light_step(i, l, rel, dir, light_direction_from(l, p), medium);
+        out.source += (medium.sigma_s_phase * part.beam + part.rest) * scene.lights[l].irradiance.xyz;
+    }
+    if (scene.light_count == 0u) {
+        out.sigma_t = extinction(i, altitude);
+    }
+    return out;
+}
+
+/// One light's share of a march step's source, per unit irradiance: σ_s P · `beam` + `rest`.
+/// `beam` is the light that reaches the point along ω_s (with what the forward peaks kept in
+/// the beam), which each constituent scatters by its phase function; `rest` is what no phase
+/// value of the view ray weighs (the higher orders, the ground's light), so that the sky-view
+/// stack can keep the two apart (`in_scattering_parts`).
+struct LightStep {
+    beam: Spectrum,
+    rest: Spectrum,
+}
+
+fn light_step(i: u32, l: u32, rel: Position, dir: Direction, omega_s: Direction, medium: MediumSample) -> LightStep {
+    let body = &scene.bodies[i];
     let a = &body.atmosphere;
+    let light = &scene.lights[l];
     let p = body.centre.xyz + rel;
     let r = length(rel);
     let altitude = r - a.bottom_radius;
     let use_tables = scene.exact_transmittance == 0u;
-    var out = StepSource(Spectrum(0.0), Spectrum(0.0));
-    for (var l = 0u; l < scene.light_count; l++) {
-        let light = &scene.lights[l];
-        let medium = sample_medium(i, altitude, l);
-        out.sigma_t = medium.sigma_t;
-        let omega_s = light_direction_from(l, p);
-        let own = body_light_transmittance(i, use_tables, p, omega_s, light.direction.w, light.limb_darkening);
-        var others = Spectrum(1.0);
-        if (SEVERAL_BODIES && scene.body_count != 1u) {
-            others = filter_light_through_atmospheres(use_tables, p, omega_s, l, i);
-        }
-        let t_light = own * others;
-        var s = medium.sigma_s_phase * t_light;
-        // The higher orders see another body's shadow spread over the air round p.
-        var spread_others = Spectrum(1.0);
-        if (SEVERAL_BODIES && scene.body_count != 1u && MULTIPLE_SCATTERING_MODE != MULTIPLE_SCATTERING_NONE) {
-            spread_others = filter_spread_light_through_atmospheres(use_tables, p, omega_s, l, i, altitude);
-        }
-        if (MULTIPLE_SCATTERING_MODE == MULTIPLE_SCATTERING_APPROX) {
-            s += approximate_multiple_scattering(a.approximate_multiple_scattering, i, altitude, medium.sigma_s, own * spread_others);
-            // The ground straight below: its sun and sky light, and the air between.
-            let mu_s = dot(rel, omega_s) / r;
-            let direct = transmittance_to_top(i, a.bottom_radius, mu_s) * max(mu_s, 0.0);
-            let e_ground = direct + ground_sky_irradiance(i, mu_s);
-            let below = transmittance_to_top(i, a.bottom_radius, 1.0) / max(transmittance_to_top(i, r, 1.0), Spectrum(1e-30));
-            s += approximate_ground_light(medium.sigma_s, body.albedo.xyz, e_ground, min(below, Spectrum(1.0))) * spread_others;
-        } else if (MULTIPLE_SCATTERING_MODE == MULTIPLE_SCATTERING_LUT) {
-            // The light the forward peaks kept in the beam, scattered as the beam
-            // (`ScatteringOrders`), and the orders.
-            s += medium.sigma_s_phase * forward_peak_light(i, own, r, dot(rel, omega_s) / r) * others;
-            s += multiple_scattering_source(i, rel, dir, omega_s, medium) * spread_others;
-        }
-        out.source += s * light.irradiance.xyz;
+    let own = body_light_transmittance(i, use_tables, p, omega_s, light.direction.w, light.limb_darkening);
+    var others = Spectrum(1.0);
+    if (SEVERAL_BODIES && scene.body_count != 1u) {
+        others = filter_light_through_atmospheres(use_tables, p, omega_s, l, i);
     }
-    if (scene.light_count == 0u) {
-        out.sigma_t = extinction(i, altitude);
+    var out = LightStep(own * others, Spectrum(0.0));
+    // The higher orders see another body's shadow spread over the air round p.
+    var spread_others = Spectrum(1.0);
+    if (SEVERAL_BODIES && scene.body_count != 1u && MULTIPLE_SCATTERING_MODE != MULTIPLE_SCATTERING_NONE) {
+        spread_others = filter_spread_light_through_atmospheres(use_tables, p, omega_s, l, i, altitude);
+    }
+    if (MULTIPLE_SCATTERING_MODE == MULTIPLE_SCATTERING_APPROX) {
+        out.rest += approximate_multiple_scattering(a.approximate_multiple_scattering, i, altitude, medium.sigma_s, own * spread_others);
+        // The ground straight below: its sun and sky light, and the air between.
+        let mu_s = dot(rel, omega_s) / r;
+        let direct = transmittance_to_top(i, a.bottom_radius, mu_s) * max(mu_s, 0.0);
+        let e_ground = direct + ground_sky_irradiance(i, mu_s);
+        let below = transmittance_to_top(i, a.bottom_radius, 1.0) / max(transmittance_to_top(i, r, 1.0), Spectrum(1e-30));
+        out.rest += approximate_ground_light(medium.sigma_s, body.albedo.xyz, e_ground, min(below, Spectrum(1.0))) * spread_others;
+    } else if (MULTIPLE_SCATTERING_MODE == MULTIPLE_SCATTERING_LUT) {
+        // The light the forward peaks kept in the beam, scattered as the beam
+        // (`ScatteringOrders`), and the orders.
+        out.beam += forward_peak_light(i, own, r, dot(rel, omega_s) / r) * others;
+        out.rest += multiple_scattering_source(i, rel, dir, omega_s, medium) * spread_others;
     }
     return out;
 }
@@ -108,14 +124,63 @@ fn in_scattering(i: u32, start: Position, dir: Direction, length: Length, steps:
         // 84–100 km a step's optical depth is 10⁻⁶, where f32's 1 − T keeps one digit
         // (`mean_step_transmittance`), and a scene without airglow keeps its bits (`AIRGLOW`
         // off: shape.rs).
-        if (AIRGLOW && dt > 0.0 && scene.bodies[i].airglow.heights.w > 0.0) {
-            let bottom_radius = scene.bodies[i].atmosphere.bottom_radius;
-            let emitted = airglow_path_emission(i, bottom_radius, rel0, dir, step.x - 0.5 * dt, step.x + 0.5 * dt);
-            radiance += throughput * emitted * mean_step_transmittance(s.sigma_t * dt, step_transmittance);
-        }
+        radiance += throughput * step_airglow(i, rel0, dir, step, s.sigma_t, step_transmittance);
         throughput *= step_transmittance;
     }
     return InScattering(radiance, throughput);
+}
+
+/// The airglow layer's light on march step `step` (midpoint, length) of a ray from `rel0`, as
+/// `in_scattering` adds it (zero without airglow).
+fn step_airglow(i: u32, rel0: Position, dir: Direction, step: vec2<f32>, sigma_t: Spectrum, step_transmittance: Spectrum) -> Spectrum {
+    let dt = step.y;
+    var emitted = Spectrum(0.0);
+    if (AIRGLOW && dt > 0.0 && scene.bodies[i].airglow.heights.w > 0.0) {
+        let bottom_radius = scene.bodies[i].atmosphere.bottom_radius;
+        emitted = airglow_path_emission(i, bottom_radius, rel0, dir, step.x - 0.5 * dt, step.x + 0.5 * dt) * mean_step_transmittance(sigma_t * dt, step_transmittance);
+    }
+    return emitted;
+}
+
+/// What `in_scattering_parts` gathered: each constituent's single-scattered light before its
+/// phase value (Σ_c P_c single[c] + rest is `in_scattering`'s radiance), the rest, and T.
+struct InScatteringParts {
+    single: array<Spectrum, MAX_CONSTITUENTS>,
+    rest: Spectrum,
+    transmittance: Spectrum,
+}
+
+/// `in_scattering` for light 0 alone, shining along `omega_s` from a distance, with each
+/// constituent's phase value left out: the sky-view stack (`sky_view_stack.wgsl`) holds these
+/// over the sun's elevation and weighs them by the phase of the sun's direction of the moment,
+/// whose forward peak no table over the elevation could follow.
+fn in_scattering_parts(i: u32, start: Position, dir: Direction, t_length: Length, steps: u32, omega_s: Direction) -> InScatteringParts {
+    let body = &scene.bodies[i];
+    let n = body.atmosphere.constituent_count;
+    let shell = thickness(i);
+    let irradiance = scene.lights[0].irradiance.xyz;
+    let rel0 = start - body.centre.xyz;
+    var out: InScatteringParts;
+    out.rest = Spectrum(0.0);
+    out.transmittance = Spectrum(1.0);
+    for (var k = 0u; k < steps; k++) {
+        let step = march_step(rel0, dir, t_length, steps, k);
+        let rel = rel0 + dir * step.x;
+        let altitude = length(rel) - body.atmosphere.bottom_radius;
+        let medium = sample_medium(i, altitude, 0u);
+        let part = light_step(i, 0u, rel, dir, omega_s, medium);
+        let step_transmittance = beer_lambert(medium.sigma_t * step.y);
+        // `integrate_step` is linear in the source: its factor once, for every part.
+        let weight = out.transmittance * integrate_step(irradiance, medium.sigma_t, step_transmittance, step.y);
+        for (var c = 0u; c < n; c++) {
+            let constituent = &body.atmosphere.constituents[c];
+            let sigma_s = constituent.scattering.xyz * density(constituent.density, altitude, shell);
+            out.single[c] += weight * sigma_s * part.beam;
+        }
+        out.rest += weight * part.rest + out.transmittance * step_airglow(i, rel0, dir, step, medium.sigma_t, step_transmittance);
+        out.transmittance *= step_transmittance;
+    }
+    return out;
 }
 
 /// (1 − e^(−τ))/τ per channel, the step's mean transmittance: `integrate_step` of a source S is
@@ -131,40 +196,50 @@ fn mean_step_transmittance(tau: Spectrum, step_transmittance: Spectrum) -> Spect
 /// Radiance of body i at surface point q toward a viewer along `toward_viewer`, by the body's
 /// reflectance law (`Context::surface_radiance`).
 fn surface_radiance(i: u32, q_in: Position, toward_viewer: Direction) -> Spectrum {
-    let body = &scene.bodies[i];
-    let n = normalize(q_in - body.centre.xyz);
-    // Lifted off the sphere so its own surface does not shadow it by round-off; the CPU lifts
-    // 1 mm, which f32 cannot hold at planet radii, so here 2e-7 of the radius (1.3 m on Earth).
-    let q = body.centre.xyz + n * (body.centre.w * (1.0 + 2e-7));
-    let use_tables = scene.exact_transmittance == 0u;
-    let mu = dot(n, toward_viewer);
+    let q = lifted_surface_point(i, q_in);
     var l = Spectrum(0.0);
     for (var k = 0u; k < scene.light_count; k++) {
-        let light = &scene.lights[k];
-        let omega_s = light_direction_from(k, q);
-        let cos_s = dot(n, omega_s);
-        var others = Spectrum(1.0);
-        if (SEVERAL_BODIES && scene.body_count != 1u) {
-            others = filter_light_through_atmospheres(use_tables, q, omega_s, k, i);
-        }
-        var reflected = Spectrum(0.0);
-        if (cos_s > 0.0) {
-            let own = body_light_transmittance(i, use_tables, q, omega_s, light.direction.w, light.limb_darkening);
-            let alpha = acos(clamp(dot(omega_s, toward_viewer), -1.0, 1.0));
-            reflected += own * surface_reflectance(body.reflectance, body.albedo.xyz, cos_s, mu, alpha);
-        }
-        reflected *= others;
-        if (body.has_atmosphere != 0u && scene.ground_sky_irradiance != 0u) {
-            // The sky's light, scattered round q, sees another body's shadow spread.
-            var spread_others = Spectrum(1.0);
-            if (SEVERAL_BODIES && scene.body_count != 1u) {
-                spread_others = filter_spread_light_through_atmospheres(use_tables, q, omega_s, k, i, length(q - body.centre.xyz) - body.atmosphere.bottom_radius);
-            }
-            reflected += body.albedo.xyz / PI * ground_sky_irradiance(i, cos_s) * spread_others;
-        }
-        l += reflected * light.irradiance.xyz;
+        l += surface_light(i, q, toward_viewer, k, light_direction_from(k, q));
     }
     return l;
+}
+
+/// A point of body i's surface lifted off the sphere, so that its own surface does not shadow
+/// it by round-off; the CPU lifts 1 mm, which f32 cannot hold at planet radii, so here 2e-7 of
+/// the radius (1.3 m on Earth).
+fn lifted_surface_point(i: u32, q_in: Position) -> Position {
+    let body = &scene.bodies[i];
+    return body.centre.xyz + normalize(q_in - body.centre.xyz) * (body.centre.w * (1.0 + 2e-7));
+}
+
+/// Light k's share of `surface_radiance` at the lifted point q, the light along ω_s.
+fn surface_light(i: u32, q: Position, toward_viewer: Direction, k: u32, omega_s: Direction) -> Spectrum {
+    let body = &scene.bodies[i];
+    let light = &scene.lights[k];
+    let n = normalize(q - body.centre.xyz);
+    let use_tables = scene.exact_transmittance == 0u;
+    let mu = dot(n, toward_viewer);
+    let cos_s = dot(n, omega_s);
+    var others = Spectrum(1.0);
+    if (SEVERAL_BODIES && scene.body_count != 1u) {
+        others = filter_light_through_atmospheres(use_tables, q, omega_s, k, i);
+    }
+    var reflected = Spectrum(0.0);
+    if (cos_s > 0.0) {
+        let own = body_light_transmittance(i, use_tables, q, omega_s, light.direction.w, light.limb_darkening);
+        let alpha = acos(clamp(dot(omega_s, toward_viewer), -1.0, 1.0));
+        reflected += own * surface_reflectance(body.reflectance, body.albedo.xyz, cos_s, mu, alpha);
+    }
+    reflected *= others;
+    if (body.has_atmosphere != 0u && scene.ground_sky_irradiance != 0u) {
+        // The sky's light, scattered round q, sees another body's shadow spread.
+        var spread_others = Spectrum(1.0);
+        if (SEVERAL_BODIES && scene.body_count != 1u) {
+            spread_others = filter_spread_light_through_atmospheres(use_tables, q, omega_s, k, i, length(q - body.centre.xyz) - body.atmosphere.bottom_radius);
+        }
+        reflected += body.albedo.xyz / PI * ground_sky_irradiance(i, cos_s) * spread_others;
+    }
+    return reflected * light.irradiance.xyz;
 }
 
 /// Radiance arriving at `origin` seen looking along `dir` (`Context::radiance`).
