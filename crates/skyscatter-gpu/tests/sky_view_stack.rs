@@ -28,19 +28,20 @@ fn scene(preset: &str, sun_elevation_deg: f64) -> Scene {
     s.camera.width = 128;
     s.camera.height = 64;
     s.camera.model = CameraModel::Equirect;
+    s.camera.fov_deg = None;
     s.render.sun_disc = false;
     s.suns[0].elevation_deg = sun_elevation_deg;
     s
 }
 
 /// The picture of `preset` at `elevation_deg` from the stack (the frame before it had the sun
-/// elsewhere) and marched.
-fn check(preset: &str, elevation_deg: f64, exposure_ev: f64) {
+/// elsewhere) and marched, exposed `exposure_ev` (None: as the preset is).
+fn check(preset: &str, elevation_deg: f64, exposure_ev: Option<f64>) {
     let name = format!("{preset} at {elevation_deg}°");
     let Some(h) = harness(&name) else { return };
     let mut renderer = h.renderer.lock().unwrap_or_else(|e| e.into_inner());
     let mut at = scene(preset, elevation_deg);
-    at.camera.exposure_ev = exposure_ev;
+    at.camera.exposure_ev = exposure_ev.unwrap_or(at.camera.exposure_ev);
     let mut before = at.clone();
     before.suns[0].elevation_deg = elevation_deg + 3.7;
     renderer.set_sun_stack(true);
@@ -58,7 +59,7 @@ fn check(preset: &str, elevation_deg: f64, exposure_ev: f64) {
 #[test]
 fn earth_high_and_low_sun() {
     for e in [52.3, 17.1, 4.6, 1.3, 0.3] {
-        check("earth", e, 0.0);
+        check("earth", e, Some(0.0));
     }
 }
 
@@ -67,16 +68,18 @@ fn earth_high_and_low_sun() {
 #[test]
 fn earth_sunset_and_twilight() {
     for (e, ev) in [(-0.8, 4.0), (-4.3, 8.0), (-9.1, 12.0), (-14.2, 16.0)] {
-        check("earth", e, ev);
+        check("earth", e, Some(ev));
     }
 }
 
-/// Other air, and the camera 10 km up (the table's rows follow its horizon).
+/// Other air, the camera 10 km up (the table's rows follow its horizon), and a night whose
+/// light is the airglow layer's and the sky's background (the stack's rest).
 #[test]
-fn mars_the_seed_and_an_aircraft() {
+fn mars_the_seed_an_aircraft_and_the_night() {
     for (preset, e) in [("mars", 33.3), ("mars", 2.9), ("seed", 11.4), ("aircraft", 3.3), ("aircraft", -2.2)] {
-        check(preset, e, 0.0);
+        check(preset, e, Some(0.0));
     }
+    check("earth-night", -31.7, None);
 }
 
 /// Off again (Play paused), the next `record_view` marches the table the stack gave: the frame
