@@ -47,7 +47,9 @@ pub const PREFILTER_BAND_ROWS: u32 = 32;
 /// sun's elevation, from which each frame of a moving sun takes its table by interpolation
 /// instead of a march. Its columns span the half azimuth as the table's own do (crowded toward
 /// the sun), fewer of them: the phase values, which carry the sharp forward peak, are applied
-/// per frame, and what the stack holds is smooth in the azimuth.
+/// per frame, and what the stack holds is smooth in the azimuth (by day, at a slice's own
+/// elevation, within 0.002 % of the march; twilight's worst pixels near the horizon are the
+/// columns' few percent: `tests/sky_view_stack.rs`).
 pub const SKY_VIEW_STACK_WIDTH: u32 = 16;
 /// The stack's slices over the sun's elevation e ∈ [−90°, 90°], at e = 90° sinh(k x)/sinh(k) for
 /// x evenly over [−1, 1]: 0.28° apart at the horizon, where the sky changes fastest with the

@@ -6,8 +6,9 @@
 //! Bounds, and why: the picture must stay the march's to the eye while the sun moves. The mean
 //! relative error of linear radiance over pixels brighter than 1 % of the peak is held to the
 //! project's bar for a GPU picture against the CPU's (1 %, `gpu_vs_cpu.rs`), and the PSNR of the
-//! 8-bit pictures to 50 dB, ten above that bar (an RMS of 0.8 of 255 levels). Measured: 0.6 %
-//! at worst, in deep twilight, and 60 dB; 0.1 % or less by day. A wrong phase, a slice's
+//! 8-bit pictures to 50 dB, ten above that bar (an RMS of 0.8 of 255 levels), and any one
+//! pixel to 10 % (`MAX_RELATIVE_ERROR`). Measured: a mean of 0.6 % at worst, in deep twilight,
+//! and 60 dB; 0.1 % or less by day. A wrong phase, a slice's
 //! elevation off by one, the parts summed without their phase values or the ground without its
 //! light cost several percent (with two slices read linearly in the logarithm instead of three
 //! quadratically, the twilight cases were at 0.55 %; with 48 slices, 1 % at a sun 1.3° up).
@@ -22,6 +23,12 @@ use skyscatter_gpu::headless::{output_texture, read_rgba32f, render_image};
 
 const MIN_PSNR_DB: f64 = 50.0;
 const MAX_MEAN_RELATIVE_ERROR: f64 = 0.01;
+/// Any one pixel brighter than 1 % of the peak. Measured: 0.5 % by day; in twilight 4–7 % in a
+/// few pixels within 5° above the horizon, where the sky is shaped by the planet's shadow across
+/// the long grazing rays and the stack's 16 columns are coarse (32 columns took −4.3° from 4 %
+/// to 0.9 %, and would double the stack's build; 128 slices instead of 96 changed nothing).
+/// The picture stays at 59 dB or more.
+const MAX_RELATIVE_ERROR: f64 = 0.1;
 
 fn scene(preset: &str, sun_elevation_deg: f64) -> Scene {
     let mut s = presets::scene(preset).unwrap();
@@ -54,6 +61,22 @@ fn check(preset: &str, elevation_deg: f64, exposure_ev: Option<f64>) {
         "{name}: the stack's picture is the march's to the bit: not from the stack"
     );
     assert_close(&name, &at, &stacked.pixels, &marched.pixels, MIN_PSNR_DB, MAX_MEAN_RELATIVE_ERROR);
+    let worst = worst_relative_error(&stacked.pixels, &marched.pixels);
+    eprintln!("{name}: worst relative error {:.2} %", worst * 100.0);
+    assert!(worst <= MAX_RELATIVE_ERROR, "{name}: worst relative error {worst} (ceiling {MAX_RELATIVE_ERROR})");
+}
+
+/// The largest |a − b| / b over the pixels and channels, b floored at 1 % of the peak (the
+/// pixels `assert_close` calls bright, and none in the dark below them).
+fn worst_relative_error(actual: &[[f32; 3]], expected: &[[f32; 3]]) -> f64 {
+    let peak = expected.iter().flatten().fold(0.0f32, |m, &v| m.max(v)) as f64;
+    let floor = 0.01 * peak;
+    actual
+        .iter()
+        .flatten()
+        .zip(expected.iter().flatten())
+        .map(|(&a, &b)| (a as f64 - b as f64).abs() / (b as f64).max(floor))
+        .fold(0.0, f64::max)
 }
 
 #[test]
