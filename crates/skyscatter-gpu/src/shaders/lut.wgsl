@@ -126,6 +126,17 @@ fn mu_phi_from_sky_view_uv(horizon: vec2<f32>, u: Number, v: Number, full_azimut
     return vec3<f32>(cos(theta), cos_phi, select(sin_phi, -sin_phi, signed < 0.0));
 }
 
+/// The view direction of texel `id` of a sky-view table of `size` (its texel's centre), in the
+/// frame with zenith `up`, φ = 0 along `light_horizontal`, φ = 90° along `light_side`, and the
+/// horizon's angles `horizon` (`SkyViewFrame`).
+fn sky_view_texel_direction(id: vec2<u32>, size: vec2<u32>, full_azimuth: bool, horizon: vec2<f32>, up: Direction, light_horizontal: Direction, light_side: Direction) -> Direction {
+    let u = (f32(id.x) + 0.5) / f32(size.x);
+    let v = (f32(id.y) + 0.5) / f32(size.y);
+    let mu_phi = mu_phi_from_sky_view_uv(horizon, u, v, full_azimuth, size);
+    let sin_theta = sqrt(max((1.0 - mu_phi.x) * (1.0 + mu_phi.x), 0.0));
+    return normalize(up * mu_phi.x + (light_horizontal * mu_phi.y + light_side * mu_phi.z) * sin_theta);
+}
+
 /// The four texels and weights of `Table2::sample_clamped`: texel i's centre at (i + ½)/size,
 /// clamp to the edge, rows restricted to [row0, row1].
 struct BilinearTaps {

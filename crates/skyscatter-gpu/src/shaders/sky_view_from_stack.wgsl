@@ -43,15 +43,11 @@ fn sky_view_from_stack(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     let frame = &scene.sky_view;
     let up = frame.up.xyz;
-    let u = (f32(id.x) + 0.5) / f32(size.x);
-    let v = (f32(id.y) + 0.5) / f32(size.y);
-    let mu_phi = mu_phi_from_sky_view_uv(frame.horizon.xy, u, v, false, size);
-    let mu = mu_phi.x;
-    let sin_theta = sqrt(max((1.0 - mu) * (1.0 + mu), 0.0));
-    let dir = normalize(up * mu + (frame.light_horizontal.xyz * mu_phi.y + frame.light_side.xyz * mu_phi.z) * sin_theta);
+    let dir = sky_view_texel_direction(id.xy, size, false, frame.horizon.xy, up, frame.light_horizontal.xyz, frame.light_side.xyz);
     let omega_s = scene.lights[0].direction.xyz;
-    // The column's place in the stack: both span the half azimuth in the same unit coordinate.
-    let x = clamp(unit_range_from_texture_coord(u, size.x), 0.0, 1.0) * f32(SKY_VIEW_STACK_WIDTH - 1u);
+    // The column's place in the stack: both span the half azimuth in the same unit coordinate,
+    // texel i of n at i/(n − 1) (`unit_range_from_texture_coord`).
+    let x = f32(id.x) / f32(size.x - 1u) * f32(SKY_VIEW_STACK_WIDTH - 1u);
     let s = sky_view_stack_slice(asin(clamp(dot(up, omega_s), -1.0, 1.0)));
     set_ray_phase_values(0u, 0u, dot(dir, omega_s));
     var l = stack_part_at(MAX_CONSTITUENTS, x, id.y, s);

@@ -24,12 +24,7 @@ fn build_sky_view_lut(@builtin(global_invocation_id) invocation: vec3<u32>) {
     let body = &scene.bodies[0];
     let rb = body.atmosphere.bottom_radius;
     let rel = -body.centre.xyz;
-    let u = (f32(id.x) + 0.5) / f32(size.x);
-    let v = (f32(id.y) + 0.5) / f32(size.y);
-    let mu_phi = mu_phi_from_sky_view_uv(frame.horizon.xy, u, v, full_azimuth, size);
-    let mu = mu_phi.x;
-    let sin_theta = sqrt(max((1.0 - mu) * (1.0 + mu), 0.0));
-    let dir = normalize(up * mu + (frame.light_horizontal.xyz * mu_phi.y + frame.light_side.xyz * mu_phi.z) * sin_theta);
+    let dir = sky_view_texel_direction(id.xy, size, full_azimuth, frame.horizon.xy, up, frame.light_horizontal.xyz, frame.light_side.xyz);
     let seg = ray_sphere_segment(rel, dir, Position(0.0), body.atmosphere.top_radius);
     var l = Spectrum(0.0);
     if (seg.hit) {

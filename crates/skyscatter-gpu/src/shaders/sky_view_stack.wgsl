@@ -23,12 +23,7 @@ fn build_sky_view_stack(@builtin(global_invocation_id) id: vec3<u32>) {
     let up = frame.up.xyz;
     let body = &scene.bodies[0];
     let rel = -body.centre.xyz;
-    let u = (f32(id.x) + 0.5) / f32(size.x);
-    let v = (f32(id.y) + 0.5) / f32(size.y);
-    let mu_phi = mu_phi_from_sky_view_uv(frame.horizon.xy, u, v, false, size);
-    let mu = mu_phi.x;
-    let sin_theta = sqrt(max((1.0 - mu) * (1.0 + mu), 0.0));
-    let dir = normalize(up * mu + (frame.light_horizontal.xyz * mu_phi.y + frame.light_side.xyz * mu_phi.z) * sin_theta);
+    let dir = sky_view_texel_direction(id.xy, size, false, frame.horizon.xy, up, frame.light_horizontal.xyz, frame.light_side.xyz);
     let e = sky_view_stack_elevation(id.z);
     let omega_s = normalize(up * sin(e) + frame.light_horizontal.xyz * cos(e));
     var parts: InScatteringParts;
