@@ -1378,6 +1378,7 @@ impl SkyRenderer {
     /// a recorded encoder was dropped without being submitted).
     pub fn invalidate_tables(&self) {
         *self.atmosphere_tables_built.lock().unwrap_or_else(|p| p.into_inner()) = None;
+        *self.sky_view_stack_built.lock().unwrap_or_else(|p| p.into_inner()) = None;
     }
 
     /// Whether the atmosphere tables of the prepared frame must be recorded: they were never
@@ -1403,10 +1404,10 @@ impl SkyRenderer {
         let stale_sky_view = passes.iter().any(|p| p.builds_sky_view()) && !self.sky_view_current.swap(true, Relaxed);
         for pass in passes.into_iter().filter(|p| !p.draws_picture()) {
             let sky_view = pass.builds_sky_view() || matches!(pass, Pass::SkyViewEncode | Pass::SkyViewStack);
-            if pass == Pass::SkyViewStack && !(self.sky_view_stack_stale() || all) {
-                continue;
-            }
-            if all || (sky_view && stale_sky_view) {
+            let record = all || (sky_view && stale_sky_view);
+            // The stack only where it is not the frame's already (`all`: whatever it is).
+            let stack_kept = pass == Pass::SkyViewStack && record && !self.sky_view_stack_stale() && !all;
+            if record && !stack_kept {
                 let dispatches = self.dispatches(pass, self.frame());
                 self.dispatch_shapes(encoder, pass, &self.table_groups[&pass], &dispatches, None);
             }
