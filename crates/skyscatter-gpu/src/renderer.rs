@@ -884,6 +884,12 @@ impl SkyRenderer {
         if let Some(frame) = self.frame.as_mut().filter(|f| f.from_stack && !on) {
             frame.from_stack = false;
             self.sky_view_current.store(false, std::sync::atomic::Ordering::Relaxed);
+            // A frame read from the stack compiled no march of its table: the next record,
+            // with or without an `update`, marches it.
+            let frame = *frame;
+            let wanted: Vec<_> =
+                self.dispatches(Pass::SkyViewLut, &frame).into_iter().map(|(s, _)| (Pass::SkyViewLut, s)).collect();
+            self.prepare_pipelines_for(&wanted);
         }
     }
 

@@ -26,10 +26,10 @@ fn stack_part_at(g: u32, x: f32, y: u32, s: f32) -> Spectrum {
     let centre = stack_part(g, x, y, c);
     let above = stack_part(g, x, y, c + 1u);
     let positive = (below > Spectrum(0.0)) & (centre > Spectrum(0.0)) & (above > Spectrum(0.0));
-    let floor = Spectrum(1e-37);
+    let least = Spectrum(1e-37);
     let quadratic = exp(
-        log(max(below, floor)) * (0.5 * t * (t - 1.0)) + log(max(centre, floor)) * (1.0 - t * t)
-            + log(max(above, floor)) * (0.5 * t * (t + 1.0))
+        log(max(below, least)) * (0.5 * t * (t - 1.0)) + log(max(centre, least)) * (1.0 - t * t)
+            + log(max(above, least)) * (0.5 * t * (t + 1.0))
     );
     let linear = select(mix(centre, above, t), mix(below, centre, t + 1.0), t < 0.0);
     return select(linear, quadratic, positive);

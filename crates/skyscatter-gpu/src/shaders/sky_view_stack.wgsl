@@ -40,8 +40,6 @@ fn build_sky_view_stack(@builtin(global_invocation_id) id: vec3<u32>) {
         } else {
             parts.rest += parts.transmittance * scene.sky_background.xyz;
         }
-    } else {
-        parts.rest = scene.sky_background.xyz;
     }
     for (var c = 0u; c < MAX_CONSTITUENTS; c++) {
         textureStore(sky_view_stack_out, vec2<u32>(id.x + c * size.x, id.y), id.z, vec4<f32>(parts.single[c], 1.0));
