@@ -112,14 +112,17 @@ pub fn lift_off_surfaces(scene: &Scene, camera: DVec3) -> DVec3 {
 /// `SkyViewFrame`), and the same pipelines (the sky-view column split is one of the uniforms;
 /// the stars are drawn over the picture, not into the table).
 fn same_sky_view(a: &Frame, b: &Frame) -> bool {
-    let strip = |f: &Frame| {
-        let mut u = f.uniforms;
-        u.camera = bytemuck::Zeroable::zeroed();
-        u
-    };
     a.path == b.path
         && a.shape.any_stars() == b.shape.any_stars()
-        && bytemuck::bytes_of(&strip(a)) == bytemuck::bytes_of(&strip(b))
+        && bytemuck::bytes_of(&uniforms_but_camera(a)) == bytemuck::bytes_of(&uniforms_but_camera(b))
+}
+
+/// The frame's uniforms with the camera's orientation, picture size and star scale zeroed:
+/// what the sky-view table depends on.
+fn uniforms_but_camera(frame: &Frame) -> SceneUniforms {
+    let mut u = frame.uniforms;
+    u.camera = bytemuck::Zeroable::zeroed();
+    u
 }
 
 /// What the sky-view stack of `frame` depends on (`sky_view_stack.wgsl`), or None where the
@@ -132,8 +135,7 @@ fn sky_view_stack_key(frame: &Frame) -> Option<(Vec<u8>, SceneShape)> {
     if frame.path != Path::Lut || u.body_count != 1 || !one_sun {
         return None;
     }
-    let mut u = *u;
-    u.camera = bytemuck::Zeroable::zeroed();
+    let mut u = uniforms_but_camera(frame);
     u.sky_view.light_horizontal = [0.0; 4];
     u.sky_view.light_side = [0.0; 4];
     u.sky_view.discs = bytemuck::Zeroable::zeroed();
@@ -924,7 +926,7 @@ impl SkyRenderer {
             shape.stars = true;
             uniforms.camera.star_radiance_scale = scale;
         }
-        let frame = Frame {
+        let mut frame = Frame {
             uniforms,
             path,
             shape,
@@ -935,17 +937,17 @@ impl SkyRenderer {
             disc_rects: if path == Path::Lut { disc_rects(&uniforms, &rig) } else { [None; MAX_LIGHTS + MAX_BODIES] },
             from_stack: false,
         };
-        let mut frame = frame;
         if frame.blurs && self.rod_images.size != (rig.width, rig.height) {
             self.rod_images = RodImages::new(&self.device, self.output_format, (rig.width, rig.height));
         }
         self.queue.write_buffer(&self.scene_buffer, 0, bytemuck::bytes_of(&uniforms));
         if self.frame.as_ref().is_none_or(|old| !same_sky_view(old, &frame)) {
             self.sky_view_current.store(false, std::sync::atomic::Ordering::Relaxed);
-            let key = sky_view_stack_key(&frame);
             frame.from_stack = self.sun_stack
-                && key.is_some()
-                && self.frame.as_ref().is_some_and(|old| sky_view_stack_key(old) == key);
+                && self.frame.as_ref().is_some_and(|old| {
+                    let key = sky_view_stack_key(&frame);
+                    key.is_some() && sky_view_stack_key(old) == key
+                });
         } else {
             // The table is the one before, however it was made.
             frame.from_stack = self.sun_stack && self.frame.as_ref().is_some_and(|old| old.from_stack);
@@ -1410,10 +1412,7 @@ impl SkyRenderer {
         let stale_sky_view = passes.iter().any(|p| p.builds_sky_view()) && !self.sky_view_current.swap(true, Relaxed);
         for pass in passes.into_iter().filter(|p| !p.draws_picture()) {
             let sky_view = pass.builds_sky_view() || matches!(pass, Pass::SkyViewEncode | Pass::SkyViewStack);
-            let record = all || (sky_view && stale_sky_view);
-            // The stack only where it is not the frame's already (`all`: whatever it is).
-            let stack_kept = pass == Pass::SkyViewStack && record && !self.sky_view_stack_stale() && !all;
-            if record && !stack_kept {
+            if (all || (sky_view && stale_sky_view)) && (pass != Pass::SkyViewStack || self.record_stack(all)) {
                 let dispatches = self.dispatches(pass, self.frame());
                 self.dispatch_shapes(encoder, pass, &self.table_groups[&pass], &dispatches, None);
             }
@@ -1463,8 +1462,7 @@ impl SkyRenderer {
             if !tables_stale && atmosphere_tables.contains(&pass) {
                 continue;
             }
-            // The stack when it is not the prepared frame's (or when timed).
-            if pass == Pass::SkyViewStack && !self.sky_view_stack_stale() && timing.is_none() {
+            if pass == Pass::SkyViewStack && !self.record_stack(timing.is_some()) {
                 continue;
             }
             let t = timing.map(|(q, first)| (q, first + 2 * k as u32));
@@ -1473,14 +1471,15 @@ impl SkyRenderer {
         self.sky_view_current.store(passes.iter().any(|p| p.builds_sky_view()), std::sync::atomic::Ordering::Relaxed);
     }
 
-    /// Whether the sky-view stack was not built for the prepared frame's `sky_view_stack_key`;
-    /// marks it built (the caller records it).
-    fn sky_view_stack_stale(&self) -> bool {
+    /// Whether to record the sky-view stack: it was not built for the prepared frame's
+    /// `sky_view_stack_key`, or `forced` (every table recorded, or a timed frame). Marks it
+    /// built either way (the caller records it).
+    fn record_stack(&self, forced: bool) -> bool {
         let key = sky_view_stack_key(self.frame());
         let mut built = self.sky_view_stack_built.lock().unwrap_or_else(|p| p.into_inner());
         let stale = *built != key;
         *built = key;
-        stale
+        stale || forced
     }
 
     /// Aerial perspective over the caller's geometry: `color_out = color_in · T + L` per pixel,
