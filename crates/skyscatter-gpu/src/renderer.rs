@@ -367,7 +367,14 @@ impl DisplayPass {
         });
         let entries: Vec<_> = crate::shaders::resources(DISPLAY_MODULE, &[])
             .iter()
-            .map(|r| r.layout_entry_in(formats, wgpu::ShaderStages::FRAGMENT))
+            .map(|r| {
+                // The vertex stage reads the scene's camera and sky-view frame (`display_sky_vertex`).
+                let stages = match r {
+                    Resource::Scene => wgpu::ShaderStages::VERTEX_FRAGMENT,
+                    _ => wgpu::ShaderStages::FRAGMENT,
+                };
+                r.layout_entry_in(formats, stages)
+            })
             .collect();
         let layout = device
             .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("display"), entries: &entries });
@@ -409,7 +416,7 @@ impl DisplayPass {
                 layout: Some(&self.pipeline_layout),
                 vertex: wgpu::VertexState {
                     module: &self.module,
-                    entry_point: Some("full_screen_triangle"),
+                    entry_point: Some("display_sky_vertex"),
                     compilation_options: wgpu::PipelineCompilationOptions {
                         constants: &constants,
                         ..Default::default()

@@ -45,6 +45,18 @@ fn camera_ray_uv(u: f32, v: f32) -> vec4<f32> {
     }
 }
 
+/// A perspective camera's ray through clip-space point `ndc` (x right, y up, ±1 at the
+/// picture's edges), `camera_ray_uv`'s before its normalisation: linear in `ndc`, so a
+/// rasteriser interpolating it between a full-screen triangle's corners gives each fragment
+/// the direction `camera_ray` gives its pixel, up to length.
+fn perspective_ray_ndc(ndc: vec2<f32>) -> vec3<f32> {
+    let c = &scene.camera;
+    let tan_half = (*c).right.w;
+    let x = ndc.x * tan_half;
+    let y = ndc.y * tan_half * f32((*c).height) / f32((*c).width);
+    return (*c).forward.xyz + (*c).right.xyz * x + (*c).up.xyz * y;
+}
+
 /// The picture point (x, y), in pixels from the top left corner (pixel (i, j)'s centre at
 /// (i + ½, j + ½)), that `camera_ray_uv` maps to `dir` (mirrors `CameraRig::point_of`, its
 /// inverse); z = 1 where a point of the picture looks that way, 0 behind a perspective camera

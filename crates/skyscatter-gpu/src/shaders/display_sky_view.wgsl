@@ -18,13 +18,35 @@
 // disc (two fifths of the pass on SwiftShader, where no pixel of the frame sees a disc) run
 // only in the few hundred pixels round each.
 
-// The vertex stage is `full_screen_triangle` (full_screen.wgsl).
+/// The vertex stage: `full_screen_triangle`'s corners, and for a perspective camera each
+/// corner's camera ray in the sky-view table's frame (`sky_view_frame_of`), which is linear in
+/// clip space: the rasteriser's interpolation then gives every fragment its ray, and the
+/// fragment computes neither the camera ray nor its frame (a seventh and a tenth of the
+/// pass on SwiftShader). Other cameras' rays are not linear in clip space: their fragments
+/// take `camera_ray` of their pixel.
+struct SkyVertex {
+    @builtin(position) position: vec4<f32>,
+    @location(0) frame_ray: vec3<f32>,
+}
+
+@vertex
+fn display_sky_vertex(@builtin(vertex_index) i: u32) -> SkyVertex {
+    let position = full_screen_corner(i);
+    var frame_ray = vec3<f32>(0.0);
+    if (CAMERA_MODEL == CAMERA_PERSPECTIVE) {
+        frame_ray = sky_view_frame_of(perspective_ray_ndc(position.xy));
+    }
+    return SkyVertex(position, frame_ray);
+}
 
 /// The sky-view table's radiance of the fragment's camera ray, without the lights' discs and
 /// the other bodies: `render_sky_view`'s pixel outside their rectangles.
-fn sky_pixel(position: vec4<f32>) -> Spectrum {
+fn sky_pixel(v: SkyVertex) -> Spectrum {
+    if (CAMERA_MODEL == CAMERA_PERSPECTIVE) {
+        return sky_view_table_radiance_in_frame(v.frame_ray);
+    }
     // Fragment centres sit at pixel + ½, the pixel `camera_ray` takes.
-    let ray = camera_ray(u32(position.x), u32(position.y));
+    let ray = camera_ray(u32(v.position.x), u32(v.position.y));
     var l = Spectrum(0.0);
     if (ray.w > 0.0) {
         l = sky_view_table_radiance(ray.xyz);
@@ -59,33 +81,33 @@ fn rods_blurred(l: Spectrum, position: vec4<f32>) -> vec4<f32> {
 }
 
 @fragment
-fn display_sky_fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
-    return photopic(sky_pixel(position));
+fn display_sky_fragment(v: SkyVertex) -> @location(0) vec4<f32> {
+    return photopic(sky_pixel(v));
 }
 
 @fragment
-fn display_sky_rods_fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
-    return rods(sky_pixel(position));
+fn display_sky_rods_fragment(v: SkyVertex) -> @location(0) vec4<f32> {
+    return rods(sky_pixel(v));
 }
 
 @fragment
-fn display_sky_rods_blurred_fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
-    return rods_blurred(sky_pixel(position), position);
+fn display_sky_rods_blurred_fragment(v: SkyVertex) -> @location(0) vec4<f32> {
+    return rods_blurred(sky_pixel(v), v.position);
 }
 
 @fragment
-fn display_sky_stars_fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
-    return photopic(sky_pixel(position) + stars(position));
+fn display_sky_stars_fragment(v: SkyVertex) -> @location(0) vec4<f32> {
+    return photopic(sky_pixel(v) + stars(v.position));
 }
 
 @fragment
-fn display_sky_stars_rods_fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
-    return rods(sky_pixel(position) + stars(position));
+fn display_sky_stars_rods_fragment(v: SkyVertex) -> @location(0) vec4<f32> {
+    return rods(sky_pixel(v) + stars(v.position));
 }
 
 @fragment
-fn display_sky_stars_rods_blurred_fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
-    return rods_blurred(sky_pixel(position) + stars(position), position);
+fn display_sky_stars_rods_blurred_fragment(v: SkyVertex) -> @location(0) vec4<f32> {
+    return rods_blurred(sky_pixel(v) + stars(v.position), v.position);
 }
 
 @fragment

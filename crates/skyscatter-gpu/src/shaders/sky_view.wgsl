@@ -1,18 +1,23 @@
 // Hillaire 2020 §5.3 sky-view LUT for body 0, read back per pixel (mirrors `SkyView::radiance`
 // in render.rs). The camera is at the frame origin.
 
-/// Bilinear in the sky-view LUT with the rows restricted to [row0, row1] (`Table2::
-/// sample_clamped`), by the hardware: one filtered sample. The row coordinate is clamped to the
-/// centres of rows row0 and row1, where the filter gives the row beyond weight 0, so sky and
-/// ground rows never mix at the horizon (Hillaire's texel-aligned split, v = ½ between them).
-/// `uv` is in the table's own `width` columns; the texture is allocated at the full-azimuth
-/// width, so a half table fills its left half. Every texel holds the table's one exponent in
-/// alpha (`sky_view_encode.wgsl`), which the filter so returns unchanged (rounded against the
-/// filter's own round-off).
-fn sample_sky_view(uv: vec2<f32>, width: u32, row0: u32, row1: u32) -> Spectrum {
-    let h = f32(SKY_VIEW_LUT_HEIGHT);
-    let v = clamp(uv.y, (f32(row0) + 0.5) / h, (f32(row1) + 0.5) / h);
-    let u = uv.x * f32(width) / f32(2u * SKY_VIEW_LUT_WIDTH);
+/// Bilinear in the sky-view LUT with the rows restricted to the sky's half, or the ground's
+/// (`Table2::sample_clamped`), by the hardware: one filtered sample. The row coordinate is
+/// clamped to the centres of the half's first and last rows, where the filter gives the row
+/// beyond weight 0, so sky and ground rows never mix at the horizon (Hillaire's texel-aligned
+/// split, v = ½ between them). `uv` is in the table's own `width` columns; the texture is
+/// allocated at the full-azimuth width, so a half table fills its left half. Every texel holds
+/// the table's one exponent in alpha (`sky_view_encode.wgsl`), which the filter so returns
+/// unchanged (rounded against the filter's own round-off). The bounds are constant
+/// expressions: a pixel computes none of them.
+fn sample_sky_view(uv: vec2<f32>, width: u32, ground: bool) -> Spectrum {
+    const h = f32(SKY_VIEW_LUT_HEIGHT);
+    const half = f32(SKY_VIEW_LUT_HEIGHT / 2u);
+    const sky_rows = vec2<f32>(0.5 / h, (half - 0.5) / h);
+    const ground_rows = vec2<f32>((half + 0.5) / h, (h - 0.5) / h);
+    let rows = select(sky_rows, ground_rows, ground);
+    let v = clamp(uv.y, rows.x, rows.y);
+    let u = uv.x * (f32(width) / f32(2u * SKY_VIEW_LUT_WIDTH));
     let stored = textureSampleLevel(sky_view_lut, linear_sampler, vec2<f32>(u, v), 0.0);
     return stored.xyz * exp2(round(stored.w));
 }
@@ -73,26 +78,34 @@ fn sky_view_radiance(dir: Direction) -> Spectrum {
 /// The table alone (in-scattering, and the ground through the air in front of it): the sky's
 /// radiance without the light discs, for the environment maps.
 fn sky_view_table_radiance(dir: Direction) -> Spectrum {
-    let up = scene.sky_view.up.xyz;
+    return sky_view_table_radiance_in_frame(sky_view_frame_of(dir));
+}
+
+/// `v` in the table's frame (`SkyViewFrame`): its components along light_horizontal (φ = 0),
+/// light_side (φ = +90°) and up, so that for a direction they are (sin θ cos φ, sin θ sin φ,
+/// μ). Linear in `v`: a display pass's vertex stage takes it of the corners' camera rays and
+/// the rasteriser interpolates it to each fragment (`display_sky_vertex`).
+fn sky_view_frame_of(v: vec3<f32>) -> vec3<f32> {
+    let f = &scene.sky_view;
+    return vec3<f32>(dot(v, (*f).light_horizontal.xyz), dot(v, (*f).light_side.xyz), dot(v, (*f).up.xyz));
+}
+
+/// `sky_view_table_radiance` of the direction whose `sky_view_frame_of` is `ray` (any length).
+fn sky_view_table_radiance_in_frame(ray: vec3<f32>) -> Spectrum {
     let r = scene.sky_view.up.w;
     let rb = scene.bodies[0].atmosphere.bottom_radius;
-    let mu = dot(dir, up);
-    let horizontal = dir - up * mu;
-    let hl = length(horizontal);
+    let d = normalize(ray);
+    let mu = d.z;
+    // |d.xy| = sin θ: light_horizontal, light_side and up are orthonormal.
+    let hl = length(d.xy);
     var cos_phi = 1.0;
     var sin_phi = 0.0;
     if (hl > 1e-12) {
-        cos_phi = clamp(dot(horizontal, scene.sky_view.light_horizontal.xyz) / hl, -1.0, 1.0);
-        sin_phi = dot(horizontal, scene.sky_view.light_side.xyz) / hl;
+        cos_phi = clamp(d.x / hl, -1.0, 1.0);
+        sin_phi = d.y / hl;
     }
     let full_azimuth = scene.sky_view.light_side.w != 0.0;
     let size = sky_view_size(full_azimuth);
     let uv = sky_view_uv_from_mu_phi(scene.sky_view.horizon.xy, mu, cos_phi, sin_phi, full_azimuth, size);
-    let ground = ray_intersects_ground(rb, r, mu);
-    let half = size.y / 2u;
-    var rows = vec2<u32>(0u, half - 1u);
-    if (ground) {
-        rows = vec2<u32>(half, size.y - 1u);
-    }
-    return sample_sky_view(uv, size.x, rows.x, rows.y);
+    return sample_sky_view(uv, size.x, ray_intersects_ground(rb, r, mu));
 }
