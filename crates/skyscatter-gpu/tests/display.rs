@@ -1,9 +1,10 @@
 //! The LUT path drawn by the render pass into a display target (`SkyRenderer::record_display`,
 //! the web viewer's canvas) against the compute pass (`record`) tone-mapped by the core's
 //! `ToneMap::apply`: the same picture to within one 8-bit level. The two evaluate the same
-//! `sky_view_radiance` per pixel; they differ only in where the tone curve runs (f32 `exp` and
-//! `pow` on the GPU against f64 on the host), which moves a value across a rounding boundary by
-//! at most one level.
+//! `sky_view_radiance` per pixel; they differ in where the tone curve runs (f32 `exp` and `pow`
+//! on the GPU against f64 on the host) and, for a perspective camera, in the ray's rounding (the
+//! rasteriser's interpolation against `camera_ray`), each of which moves a value across a
+//! rounding boundary by at most one level.
 
 mod common;
 
@@ -15,11 +16,22 @@ fn the_display_pass_draws_the_compute_pass_picture() {
     let Some(h) = common::harness("the_display_pass_draws_the_compute_pass_picture") else { return };
     // Daylight with the sun in view, a low sun (the disc's reach test and the refracted disc),
     // both drawn over their rectangles (`CameraRig::pixels_within`), the sun off the view's
-    // axis; and a view down from an aircraft away from the sun (the ground baked into the table).
-    for (name, sun_deg, view_deg, view_azimuth_deg, altitude_m) in
-        [("noon", 40.0, 30.0, 12.0, 2.0), ("sunset", 1.0, 5.0, -7.0, 2.0), ("aircraft", 20.0, -20.0, 180.0, 10_000.0)]
-    {
+    // axis; a view down from an aircraft away from the sun (the ground baked into the table);
+    // and the cameras whose rays the fragments compute themselves (a perspective camera's are
+    // interpolated from the vertex stage's): a fisheye up at the sky and a panorama.
+    use skyscatter::scene::CameraModel::{Equirect, Fisheye, Perspective};
+    for (name, model, sun_deg, view_deg, view_azimuth_deg, altitude_m) in [
+        ("noon", Perspective, 40.0, 30.0, 12.0, 2.0),
+        ("sunset", Perspective, 1.0, 5.0, -7.0, 2.0),
+        ("aircraft", Perspective, 20.0, -20.0, 180.0, 10_000.0),
+        ("fisheye", Fisheye, 40.0, 90.0, 0.0, 2.0),
+        ("panorama", Equirect, 30.0, 0.0, 0.0, 2.0),
+    ] {
         let mut scene = presets::scene("earth").unwrap();
+        scene.camera.model = model;
+        if model == Fisheye {
+            scene.camera.fov_deg = Some(180.0);
+        }
         scene.suns[0].elevation_deg = sun_deg;
         scene.suns[0].azimuth_deg = 180.0;
         scene.camera.view_azimuth_deg = view_azimuth_deg;
@@ -31,7 +43,11 @@ fn the_display_pass_draws_the_compute_pass_picture() {
         let mut luminance: Vec<f64> = compute.pixels.iter().map(|l| f64::from(l[0].max(l[1]).max(l[2]))).collect();
         luminance.sort_by(f64::total_cmp);
         let sun_in_view = luminance[luminance.len() - 1] > 100.0 * luminance[luminance.len() / 2];
-        assert_eq!(sun_in_view, view_azimuth_deg.abs() < 90.0, "{name}: the sun in view");
+        // A panorama's pixels (2.25° at 160 columns) are four times the disc: its centre rays
+        // may or may not meet it.
+        if model != Equirect {
+            assert_eq!(sun_in_view, view_azimuth_deg.abs() < 90.0, "{name}: the sun in view");
+        }
         let tone = common::tone_map(&scene);
         let expected: Vec<[u8; 3]> = compute.pixels.iter().map(|&l| tone.apply(l)).collect();
 

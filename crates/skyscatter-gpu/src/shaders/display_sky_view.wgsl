@@ -21,9 +21,9 @@
 /// The vertex stage: `full_screen_triangle`'s corners, and for a perspective camera each
 /// corner's camera ray in the sky-view table's frame (`sky_view_frame_of`), which is linear in
 /// clip space: the rasteriser's interpolation then gives every fragment its ray, and the
-/// fragment computes neither the camera ray nor its frame (a seventh and a tenth of the
-/// pass on SwiftShader). Other cameras' rays are not linear in clip space: their fragments
-/// take `camera_ray` of their pixel.
+/// fragment computes neither the camera ray nor its frame (about a sixth of the static frame
+/// on SwiftShader, in the browser benchmark). Other cameras' rays are not linear in clip
+/// space: their fragments take `camera_ray` of their pixel.
 struct SkyVertex {
     @builtin(position) position: vec4<f32>,
     @location(0) frame_ray: vec3<f32>,
