@@ -4,11 +4,13 @@
 //! `sky_view_radiance` per pixel; they differ in where the tone curve runs (f32 `exp` and `pow`
 //! on the GPU against f64 on the host) and, for a perspective camera, in the ray's rounding (the
 //! rasteriser's interpolation against `camera_ray`), each of which moves a value across a
-//! rounding boundary by at most one level.
+//! rounding boundary by at most one level; except at the horizon, where that rounding can move a
+//! pixel centre from the sky's side to the ground's.
 
 mod common;
 
 use skyscatter::presets;
+use skyscatter::render::CameraRig;
 use skyscatter_gpu::headless::{display_texture, read_rgba8, tone_map_buffer, DISPLAY_FORMAT};
 
 #[test]
@@ -43,9 +45,9 @@ fn the_display_pass_draws_the_compute_pass_picture() {
         let mut luminance: Vec<f64> = compute.pixels.iter().map(|l| f64::from(l[0].max(l[1]).max(l[2]))).collect();
         luminance.sort_by(f64::total_cmp);
         let sun_in_view = luminance[luminance.len() - 1] > 100.0 * luminance[luminance.len() / 2];
-        // A panorama's pixels (2.25° at 160 columns) are four times the disc: its centre rays
-        // may or may not meet it.
-        if model != Equirect {
+        // The fisheye's and the panorama's pixels (1.1° and 2.25° at this size) are several
+        // times the disc, which their centre rays miss: they test the table's pixels.
+        if model == Perspective {
             assert_eq!(sun_in_view, view_azimuth_deg.abs() < 90.0, "{name}: the sun in view");
         }
         let tone = common::tone_map(&scene);
@@ -63,8 +65,21 @@ fn the_display_pass_draws_the_compute_pass_picture() {
         let drawn = read_rgba8(&h.gpu, &texture, 160, 90);
         drop(renderer);
 
+        // A pixel centre within a rounding of the horizon meets the sky in one pass and the
+        // ground in the other (f32's ground test, r sin θ ≤ r_b at r ≈ 6.4e6 m, resolves the
+        // horizon to about 0.003°): those pixels are left out, 0.01° either side of it.
+        let rig = CameraRig::from_scene(&scene);
+        let r_b = scene.bodies[0].radius_m;
+        let horizon_deg = -(r_b / (r_b + altitude_m)).acos().to_degrees();
+        let near_horizon = |k: usize| {
+            let ray = rig.ray((k % 160) as u32, (k / 160) as u32);
+            ray.is_some_and(|d| (d.z.clamp(-1.0, 1.0).asin().to_degrees() - horizon_deg).abs() < 0.01)
+        };
         let mut worst = 0;
-        for (a, e) in drawn.iter().zip(&expected) {
+        for (k, (a, e)) in drawn.iter().zip(&expected).enumerate() {
+            if near_horizon(k) {
+                continue;
+            }
             for c in 0..3 {
                 worst = worst.max((i32::from(a[c]) - i32::from(e[c])).abs());
             }

@@ -37,24 +37,21 @@ fn camera_ray_uv(u: f32, v: f32) -> vec4<f32> {
             return vec4<f32>(sin(azimuth) * cos(elevation), cos(azimuth) * cos(elevation), sin(elevation), 1.0);
         }
         default: {
-            let tan_half = c.right.w;
-            let x = (2.0 * u - 1.0) * tan_half;
-            let y = (1.0 - 2.0 * v) * tan_half * h / w;
-            return vec4<f32>(normalize(c.forward.xyz + c.right.xyz * x + c.up.xyz * y), 1.0);
+            return vec4<f32>(normalize(perspective_ray_ndc(vec2<f32>(2.0 * u - 1.0, 1.0 - 2.0 * v))), 1.0);
         }
     }
 }
 
 /// A perspective camera's ray through clip-space point `ndc` (x right, y up, ±1 at the
-/// picture's edges), `camera_ray_uv`'s before its normalisation: linear in `ndc`, so a
+/// picture's edges), `camera_ray_uv`'s before it normalises it: linear in `ndc`, so a
 /// rasteriser interpolating it between a full-screen triangle's corners gives each fragment
 /// the direction `camera_ray` gives its pixel, up to length.
 fn perspective_ray_ndc(ndc: vec2<f32>) -> vec3<f32> {
     let c = &scene.camera;
-    let tan_half = (*c).right.w;
+    let tan_half = c.right.w;
     let x = ndc.x * tan_half;
-    let y = ndc.y * tan_half * f32((*c).height) / f32((*c).width);
-    return (*c).forward.xyz + (*c).right.xyz * x + (*c).up.xyz * y;
+    let y = ndc.y * tan_half * f32(c.height) / f32(c.width);
+    return c.forward.xyz + c.right.xyz * x + c.up.xyz * y;
 }
 
 /// The picture point (x, y), in pixels from the top left corner (pixel (i, j)'s centre at

@@ -14,21 +14,25 @@
 // Likewise the lights' discs and the other bodies: the `sky` entry points draw the table alone,
 // every pixel; the `discs` ones the whole pixel (`sky_view_radiance`), over the rectangles the
 // host found to hold each disc and body (`CameraRig::pixels_within`). Outside those the two
-// agree, so the picture is `render_sky_view`'s; the disc tests and the transmittance toward a
-// disc (two fifths of the pass on SwiftShader, where no pixel of the frame sees a disc) run
-// only in the few hundred pixels round each.
+// agree (up to the perspective ray's rounding, `display_sky_vertex`), so the picture is
+// `render_sky_view`'s; the disc tests and the transmittance toward a disc (two fifths of the
+// pass on SwiftShader, where no pixel of the frame sees a disc) run only in the few hundred
+// pixels round each.
 
-/// The vertex stage: `full_screen_triangle`'s corners, and for a perspective camera each
-/// corner's camera ray in the sky-view table's frame (`sky_view_frame_of`), which is linear in
-/// clip space: the rasteriser's interpolation then gives every fragment its ray, and the
-/// fragment computes neither the camera ray nor its frame (about a sixth of the static frame
-/// on SwiftShader, in the browser benchmark). Other cameras' rays are not linear in clip
-/// space: their fragments take `camera_ray` of their pixel.
+/// What the vertex stage (`display_sky_vertex`) passes on: the position, and for a perspective
+/// camera the corner's camera ray in the sky-view table's frame.
 struct SkyVertex {
     @builtin(position) position: vec4<f32>,
     @location(0) frame_ray: vec3<f32>,
 }
 
+/// `full_screen_triangle`'s corners, and for a perspective camera each corner's camera ray in
+/// the table's frame (`sky_view_frame_of`), which is linear in clip space: the rasteriser's
+/// interpolation then gives every fragment its ray up to length, so the fragment neither
+/// computes a camera ray nor reads the camera's uniforms and the frame's axes. Other cameras'
+/// rays are not linear in clip space: their fragments take `camera_ray` of their pixel. The ray
+/// differs from `camera_ray`'s by rounding, which at the horizon can move a pixel centre from
+/// the sky's side to the ground's.
 @vertex
 fn display_sky_vertex(@builtin(vertex_index) i: u32) -> SkyVertex {
     let position = full_screen_corner(i);

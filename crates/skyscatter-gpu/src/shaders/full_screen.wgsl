@@ -1,5 +1,6 @@
-// One triangle covering a render target (clip space −1…3 in x and y), the vertex stage of every
-// full-screen render pass: `record_display`'s and the web viewer's display pass.
+// One triangle covering a render target (clip space −1…3 in x and y), the vertex stage of the
+// full-screen render passes (the web viewer's display and lit-sphere passes); `record_display`'s
+// vertex stage (`display_sky_vertex`) takes its corners and adds the camera's rays.
 
 @vertex
 fn full_screen_triangle(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> {

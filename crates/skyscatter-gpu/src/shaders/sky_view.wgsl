@@ -87,7 +87,7 @@ fn sky_view_table_radiance(dir: Direction) -> Spectrum {
 /// the rasteriser interpolates it to each fragment (`display_sky_vertex`).
 fn sky_view_frame_of(v: vec3<f32>) -> vec3<f32> {
     let f = &scene.sky_view;
-    return vec3<f32>(dot(v, (*f).light_horizontal.xyz), dot(v, (*f).light_side.xyz), dot(v, (*f).up.xyz));
+    return vec3<f32>(dot(v, f.light_horizontal.xyz), dot(v, f.light_side.xyz), dot(v, f.up.xyz));
 }
 
 /// `sky_view_table_radiance` of the direction whose `sky_view_frame_of` is `ray` (any length).
