@@ -204,7 +204,10 @@ fn the_display_pass_draws_the_stars() {
     renderer.update(&scene).unwrap();
     let tone_buffer = tone_map_buffer(&h.gpu.device, &tone);
     let mut encoder = h.gpu.device.create_command_encoder(&Default::default());
-    assert!(renderer.record_display(&mut encoder, &view, DISPLAY_FORMAT, &tone_buffer, false), "not drawn");
+    // Every table recorded again: the renderer is shared with the other tests of this file,
+    // which run beside this one, and one of them (the spectral stars) leaves tables of other
+    // channels behind it.
+    assert!(renderer.record_display(&mut encoder, &view, DISPLAY_FORMAT, &tone_buffer, true), "not drawn");
     h.gpu.queue.submit([encoder.finish()]);
     drop(renderer);
     let bytes = skyscatter_gpu::headless::copy_buffer_to_host(&h.gpu, &tone_buffer);
